@@ -1,0 +1,68 @@
+# pyrt: the two commands. `make demo` sets up .venv and runs the main job; `make test` sets up
+# what the tests need too (POV-Ray included) and runs the whole suite. Both are idempotent:
+# the stamps below skip set-up that is already done.
+
+PYTHON ?= python3
+VENV   ?= .venv
+PY      = $(VENV)/bin/python
+STAMP_RUN  = $(VENV)/.pyrt-installed
+STAMP_TEST = $(VENV)/.pyrt-test-installed
+PYTEST_ARGS ?=
+
+.PHONY: demo test venv povray bench wheel clean
+
+demo: $(STAMP_RUN)
+	$(VENV)/bin/pyrt devices
+	$(VENV)/bin/pyrt demo
+
+test: $(STAMP_TEST) povray
+	$(PY) -m pytest $(PYTEST_ARGS)
+
+bench: $(STAMP_TEST)
+	$(PY) -m pip install -q -e '.[test,bench]'
+	$(PY) -m benchmarks.transform
+
+venv: $(PY)
+
+# A venv needs Debian's python3-venv (ensurepip); install it when root, explain when not.
+$(PY):
+	@$(PYTHON) -c 'import sys; sys.exit(sys.version_info < (3, 10))' || \
+	  { echo "pyrt needs Python 3.10 or newer; $(PYTHON) is $$($(PYTHON) --version 2>&1)"; exit 1; }
+	@if ! $(PYTHON) -m venv $(VENV) >/dev/null 2>&1; then \
+	  rm -rf $(VENV); \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	    echo "installing python3-venv (Debian package) to create $(VENV)"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-venv \
+	      && $(PYTHON) -m venv $(VENV); \
+	  else \
+	    echo "cannot create $(VENV): install Debian's python3-venv (sudo apt-get install python3-venv)"; \
+	    exit 1; \
+	  fi; \
+	fi
+	$(PY) -m pip install -q --upgrade pip
+
+$(STAMP_RUN): pyproject.toml | $(PY)
+	$(PY) -m pip install -q -e .
+	@touch $@
+
+$(STAMP_TEST): pyproject.toml $(STAMP_RUN)
+	$(PY) -m pip install -q -e '.[test]'
+	@touch $@
+
+# POV-Ray 3.7 is the reference renderer the tests compare against (Debian package povray).
+povray:
+	@if ! command -v povray >/dev/null; then \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	    echo "installing POV-Ray 3.7 (Debian package povray)"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq povray; \
+	  else \
+	    echo "POV-Ray is missing: run 'sudo apt-get install povray' (Debian/Ubuntu), then make test"; \
+	    exit 1; \
+	  fi; \
+	fi
+
+wheel: $(STAMP_RUN)
+	$(PY) -m pip wheel -q --no-deps -w dist .
+
+clean:
+	rm -rf $(VENV) dist build .pytest_cache

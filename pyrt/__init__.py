@@ -1,0 +1,33 @@
+"""pyrt: batch ray–primitive intersection in OpenCL, with POV-Ray's left-handed conventions.
+
+The kernels run on any OpenCL device; the embedded PoCL CPU driver (``pyopencl[pocl]``) is the
+default when no GPU is present. See the README for the API.
+"""
+
+__version__ = "0.1.0"
+
+from . import math
+from .device import ComputeDevice, get_device
+from .errors import (
+    DeviceCapabilityError,
+    DeviceSelectionError,
+    KernelBuildError,
+    NoOpenCLPlatformError,
+    PyrtError,
+)
+from .transform_kernel import transform_directions_cl, transform_normals_cl, transform_points_cl
+
+__all__ = [
+    "ComputeDevice",
+    "DeviceCapabilityError",
+    "DeviceSelectionError",
+    "KernelBuildError",
+    "NoOpenCLPlatformError",
+    "PyrtError",
+    "__version__",
+    "get_device",
+    "math",
+    "transform_directions_cl",
+    "transform_normals_cl",
+    "transform_points_cl",
+]

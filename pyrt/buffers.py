@@ -1,0 +1,45 @@
+"""Moving numpy arrays to and from a device, without copies on CPU devices.
+
+A CPU device shares host memory, so its buffers wrap the numpy arrays themselves
+(CL_MEM_USE_HOST_PTR) and results are made visible by mapping, which PoCL does in place. Other
+devices get ordinary device buffers and explicit copies.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyopencl as cl
+
+from .device import ComputeDevice
+
+mf = cl.mem_flags
+
+
+def input_buffer(cd: ComputeDevice, array: np.ndarray) -> cl.Buffer:
+    """A read-only buffer holding ``array`` (C-contiguous, non-empty)."""
+    if cd.is_cpu:
+        return cl.Buffer(cd.context, mf.READ_ONLY | mf.USE_HOST_PTR, hostbuf=array)
+    return cl.Buffer(cd.context, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=array)
+
+
+def output_buffer(cd: ComputeDevice, array: np.ndarray) -> cl.Buffer:
+    """A write-only buffer whose results :func:`read_back` puts into ``array``."""
+    if cd.is_cpu:
+        return cl.Buffer(cd.context, mf.WRITE_ONLY | mf.USE_HOST_PTR, hostbuf=array)
+    return cl.Buffer(cd.context, mf.WRITE_ONLY, size=array.nbytes)
+
+
+def read_back(cd: ComputeDevice, buf: cl.Buffer, array: np.ndarray) -> None:
+    """Make the kernel's writes to ``buf`` visible in ``array`` (blocking)."""
+    if cd.is_cpu:
+        mapped, _ = cl.enqueue_map_buffer(
+            cd.queue, buf, cl.map_flags.READ, 0, array.shape, array.dtype, is_blocking=True
+        )
+        mapped.base.release(cd.queue)
+    else:
+        cl.enqueue_copy(cd.queue, array, buf, is_blocking=True)
+
+
+def global_size(n: int, local: int = 64) -> int:
+    """``n`` rounded up to a multiple of the work-group size."""
+    return ((n + local - 1) // local) * local

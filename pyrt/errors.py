@@ -1,0 +1,46 @@
+"""Exceptions that pyrt raises on purpose, each with a message that says how to fix it."""
+
+from __future__ import annotations
+
+
+class PyrtError(Exception):
+    """Base class of pyrt's own errors (argument errors are plain ValueError/TypeError)."""
+
+
+class NoOpenCLPlatformError(PyrtError, RuntimeError):
+    """No OpenCL platform is visible to the ICD loader, so no kernel can run."""
+
+    def __init__(self, detail: str = "") -> None:
+        msg = (
+            "no OpenCL platform found"
+            + (f" ({detail})" if detail else "")
+            + ". Fixes: install the embedded PoCL CPU driver with "
+            "`pip install 'pyopencl[pocl]'` (what `make demo` does), or a system driver "
+            "such as Debian's `apt-get install pocl-opencl-icd`, or a GPU vendor's OpenCL; "
+            "check that OCL_ICD_VENDORS / OCL_ICD_FILENAMES, if set, point at a driver."
+        )
+        super().__init__(msg)
+
+
+class DeviceSelectionError(PyrtError, ValueError):
+    """A device request (argument or environment variable) matches no OpenCL device."""
+
+
+class DeviceCapabilityError(PyrtError, ValueError):
+    """The chosen device lacks a feature the call needs (for example cl_khr_fp64)."""
+
+
+class KernelBuildError(PyrtError, RuntimeError):
+    """An OpenCL program failed to build; carries everything needed to reproduce it."""
+
+    def __init__(self, family: str, precision: str, options: list[str], device: str, log: str):
+        self.family = family
+        self.precision = precision
+        self.options = list(options)
+        self.device = device
+        self.log = log
+        super().__init__(
+            f"building the '{family}' kernels ({precision}) failed on {device}\n"
+            f"options: {' '.join(options)}\n"
+            f"compiler log:\n{log.strip() or '(empty)'}"
+        )

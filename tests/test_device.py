@@ -1,0 +1,112 @@
+"""Device choice: arguments, PYRT_DEVICE, PYOPENCL_CTX, defaults, and the errors for each."""
+
+import subprocess
+import sys
+
+import pyopencl as cl
+import pytest
+
+import pyrt
+from pyrt import device as devmod
+
+
+def test_default_device_is_a_gpu_or_the_pocl_cpu(monkeypatch):
+    monkeypatch.delenv("PYRT_DEVICE", raising=False)
+    monkeypatch.delenv("PYOPENCL_CTX", raising=False)
+    cd = pyrt.get_device()
+    all_devs = [d for _, _, d in devmod.all_devices()]
+    if any(d.type & cl.device_type.GPU for d in all_devs):
+        assert cd.device.type & cl.device_type.GPU
+    else:
+        assert cd.is_cpu
+        if any(d.platform.name.strip() == devmod.POCL_PLATFORM_NAME for d in all_devs):
+            assert cd.device.platform.name.strip() == devmod.POCL_PLATFORM_NAME
+
+
+@pytest.mark.parametrize("spec", ["cpu", "pocl", "CPU", "0:0"])
+def test_string_specs_pick_a_device(spec):
+    cd = pyrt.get_device(spec)
+    assert isinstance(cd.device, cl.Device)
+    assert pyrt.get_device(spec) is cd  # memoised: one context per device and process
+
+
+def test_pyopencl_objects_are_accepted(cd):
+    assert pyrt.get_device(cd.device).device == cd.device
+    via_ctx = pyrt.get_device(cd.context)
+    assert via_ctx.context is cd.context
+    via_queue = pyrt.get_device(cd.queue)
+    assert via_queue.queue is cd.queue
+
+
+def test_pyrt_device_environment_variable(monkeypatch):
+    monkeypatch.setenv("PYRT_DEVICE", "pocl")
+    monkeypatch.setenv("PYOPENCL_CTX", "nonsense-that-must-not-be-read")
+    assert pyrt.get_device().device.platform.name.strip() == devmod.POCL_PLATFORM_NAME
+
+
+def test_pyopencl_ctx_is_honoured_and_never_prompts(monkeypatch):
+    monkeypatch.delenv("PYRT_DEVICE", raising=False)
+    monkeypatch.setenv("PYOPENCL_CTX", "0:0")
+    p, d, want = devmod.all_devices()[0]
+    assert pyrt.get_device().device == want
+
+
+def test_bad_pyopencl_ctx_is_a_clear_error(monkeypatch):
+    monkeypatch.delenv("PYRT_DEVICE", raising=False)
+    monkeypatch.setenv("PYOPENCL_CTX", "57:3")
+    with pytest.raises(pyrt.DeviceSelectionError, match="PYOPENCL_CTX='57:3'"):
+        pyrt.get_device()
+
+
+@pytest.mark.parametrize(("spec", "match"), [("tpu", "is not a device"),
+                                             ("9:9", "matches no OpenCL device")])
+def test_bad_device_string_names_the_argument_and_lists_devices(spec, match):
+    with pytest.raises(pyrt.DeviceSelectionError, match=rf"device='{spec}' {match}.*available"):
+        pyrt.get_device(spec)
+
+
+def test_bad_device_env_names_the_variable(monkeypatch):
+    monkeypatch.setenv("PYRT_DEVICE", "quantum")
+    with pytest.raises(ValueError, match="PYRT_DEVICE='quantum'"):
+        pyrt.get_device()
+
+
+def test_device_of_wrong_type():
+    with pytest.raises(TypeError, match="device must be None"):
+        pyrt.get_device(3.5)
+
+
+def test_no_platform_raises_named_error_with_fixes(monkeypatch):
+    def no_platforms():
+        raise cl.LogicError("clGetPlatformIDs failed: PLATFORM_NOT_FOUND_KHR")
+
+    monkeypatch.setattr(devmod.cl, "get_platforms", no_platforms)
+    with pytest.raises(pyrt.NoOpenCLPlatformError, match=r"pyopencl\[pocl\].*pocl-opencl-icd"):
+        pyrt.get_device("cpu")
+    monkeypatch.setattr(devmod.cl, "get_platforms", list)
+    with pytest.raises(pyrt.NoOpenCLPlatformError, match="no OpenCL platform found"):
+        devmod.all_devices()
+
+
+def test_float64_on_a_device_without_fp64_is_refused(cd, monkeypatch):
+    monkeypatch.setattr(devmod, "device_has_fp64", lambda dev: False)
+    with pytest.raises(pyrt.DeviceCapabilityError, match="cl_khr_fp64"):
+        pyrt.transform_points_cl([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]],
+                                 [[1.0, 2.0, 3.0]], dtype="float64", device=cd)
+
+
+def test_pyrt_devices_cli_lists_every_device():
+    out = subprocess.run([sys.executable, "-m", "pyrt", "devices"], capture_output=True,
+                         text=True, check=True).stdout
+    lines = [ln for ln in out.splitlines() if ln[:1] in "* " and "|" in ln]
+    assert len(lines) == len(devmod.all_devices())
+    for ln in lines:
+        assert "compute units" in ln and "GiB" in ln and "fp64" in ln and "driver" in ln
+    assert sum(ln.startswith("*") for ln in lines) == 1
+
+
+def test_pyrt_cli_bad_device_exits_2_without_traceback():
+    r = subprocess.run([sys.executable, "-m", "pyrt", "demo", "--device", "tpu", "--points", "10"],
+                       capture_output=True, text=True)
+    assert r.returncode == 2
+    assert "device='tpu'" in r.stderr and "Traceback" not in r.stderr
