@@ -15,10 +15,15 @@ from .errors import (
     NoOpenCLPlatformError,
     PyrtError,
 )
+from .hits import Hits, Intersections
+from .scene import Scene
 from .transform_kernel import transform_directions_cl, transform_normals_cl, transform_points_cl
 
 __all__ = [
     "ComputeDevice",
+    "Hits",
+    "Intersections",
+    "Scene",
     "DeviceCapabilityError",
     "DeviceSelectionError",
     "KernelBuildError",

@@ -19,13 +19,16 @@ CHECKOUT_KERNELS = Path(__file__).resolve().parent.parent / "kernels"
 
 def test_every_family_builds_without_warnings_in_both_precisions(cd, dtype):
     precision = np.dtype(dtype).name
+    names: set[str] = set()
     for family in kernel_source.families():
         src = kernel_source.assemble(family)
         opts = [*kernel_source.build_options(precision), "-Werror"]
         prg = cl.Program(cd.context, src).build(options=opts, devices=[cd.device])
         log = prg.get_build_info(cd.device, cl.program_build_info.LOG).strip()
         assert "warning" not in log.lower(), log
-        assert prg.kernel_names
+        names.update(filter(None, prg.kernel_names.split(";")))
+    assert {"transform_apply", "scene_closest_hit", "scene_any_hit", "scene_count",
+            "scene_list"} <= names
 
 
 def test_geometry_code_names_no_bare_float_or_double():

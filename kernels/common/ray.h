@@ -38,3 +38,14 @@ inline bool pyrt_ray_valid(pyrt_ray r)
 }
 
 #endif /* PYRT_RAY_H */
+
+#ifndef PYRT_RAY_RECENTRE
+#define PYRT_RAY_RECENTRE
+/* The parameter of the point of the line nearest `centre`. Solving a quadric from o + t0·d
+ * instead of o keeps every coefficient at the object's scale, so a far origin costs no
+ * digits to cancellation (the quadric's t is then t0 + t'). */
+inline real pyrt_nearest_t(real3 o, real3 d, real3 centre)
+{
+    return dot(centre - o, d) / dot(d, d);
+}
+#endif

@@ -40,6 +40,24 @@ typedef float4 real4;
 #define R(x) ((float)(x))
 #endif
 
+#define PYRT_PI R(3.14159265358979323846)
+
+/* A float32 build may still widen a sensitive step to double where the device has fp64
+ * (the host passes -D PYRT_HAS_FP64=1 then). */
+#ifndef PYRT_HAS_FP64
+#define PYRT_HAS_FP64 0
+#endif
+#if PYRT_HAS_FP64 && !PYRT_REAL_DOUBLE && __OPENCL_C_VERSION__ < 120
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+#endif
+
+/* `wide`: double where the device has it, for the few steps that a float32 build widens. */
+#if PYRT_REAL_DOUBLE || PYRT_HAS_FP64
+typedef double wide;
+#else
+typedef float wide;
+#endif
+
 /* Unit roundoff u = eps/2, and pbrt's gamma(n) = n·u / (1 − n·u): the bound on the
  * relative error of n consecutive roundings. */
 #define REAL_UNIT_ROUNDOFF (R(0.5) * REAL_EPS)

@@ -1,0 +1,63 @@
+"""Query results: read-only mappings with attribute access, like Open3D's result dicts."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+
+import numpy as np
+
+
+class _Result(Mapping):
+    __slots__ = ("_data",)
+    _doc_keys: tuple[str, ...] = ()
+
+    def __init__(self, data: dict[str, np.ndarray]) -> None:
+        for arr in data.values():
+            arr.flags.writeable = False
+        object.__setattr__(self, "_data", dict(data))
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        return self._data[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._data)
+
+    def __len__(self) -> int:
+        return len(self._data)
+
+    def __getattr__(self, key: str) -> np.ndarray:
+        try:
+            return self._data[key]
+        except KeyError:
+            raise AttributeError(f"{type(self).__name__} has no field {key!r}") from None
+
+    def __setattr__(self, key, value):
+        raise AttributeError(f"{type(self).__name__} is read-only")
+
+    def __repr__(self) -> str:
+        fields = ", ".join(f"{k}: {v.dtype}{list(v.shape)}" for k, v in self._data.items())
+        return f"{type(self).__name__}({fields})"
+
+
+class Hits(_Result):
+    """Closest hits, every array with the rays' leading shape ``S``:
+
+    - ``t_hit`` (S) float: the ray parameter (units of ``|d|``), ``inf`` on a miss;
+    - ``hit`` (S) bool;
+    - ``geometry_ids`` (S) int32, −1 on a miss;
+    - ``primitive_ids`` (S) int32, −1 on a miss: a mesh's face index, else the part (box face
+      0..5 for −x, +x, −y, +y, −z, +z; cylinder and cone 0 body, 1 base cap, 2 end cap; 0 for
+      sphere, plane, disc, triangle);
+    - ``primitive_uvs`` (S, 2): barycentric (u, v) on triangles (P = (1−u−v)A + uB + vC), the
+      parametrisation documented per primitive otherwise; 0 on a miss;
+    - ``primitive_normals`` (S, 3): unit, world space, geometric, outward, not flipped toward
+      the ray; 0 on a miss;
+    - ``front_face`` (S) bool: ``dot(d, n) < 0`` (False on a miss).
+    """
+
+
+class Intersections(_Result):
+    """Every crossing, CSR: ray i's crossings are entries ``ray_splits[i]:ray_splits[i+1]``
+    (``ray_splits`` int64 of length N+1, N = number of rays, the leading shape flattened),
+    sorted by ``t_hit``; ``ray_ids`` (int64) repeats i for each; ``geometry_ids``,
+    ``primitive_ids`` (int32) and ``primitive_normals`` (K, 3) as in :class:`Hits`."""

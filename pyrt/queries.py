@@ -1,0 +1,159 @@
+"""The four batch queries: numpy in, one launch per chunk over every object, numpy out.
+
+Results do not depend on the chunk size: every ray is computed on its own by the same code.
+On CPU devices the kernels read and write the numpy arrays in place (see buffers.py).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyopencl as cl
+
+from . import buffers
+from .device import ComputeDevice, get_device
+from .hits import Hits, Intersections
+from .pack import PackedScene, pack
+from .precision import resolve_dtype
+from .programs import get_program
+from .rays import RayBatch, ray_batch
+
+LOCAL_SIZE = 64
+DEFAULT_CHUNK = 1 << 22
+
+
+def _chunk_size(cd: ComputeDevice, chunk_size) -> int:
+    if chunk_size is None:
+        # at most ~1/16 of the largest allocation for the biggest per-ray buffer
+        return int(max(LOCAL_SIZE, min(DEFAULT_CHUNK, cd.device.max_mem_alloc_size // 256)))
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, (int, np.integer)):
+        raise TypeError(f"chunk_size must be a positive integer, not {chunk_size!r}")
+    if chunk_size <= 0:
+        raise ValueError(f"chunk_size must be a positive integer, got {chunk_size}")
+    return int(chunk_size)
+
+
+class _Launch:
+    """Everything one query needs on the device: program, scene buffers, rays."""
+
+    def __init__(self, scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size):
+        self.dt, precision = resolve_dtype(dtype)
+        self.batch: RayBatch = ray_batch(rays, origins, directions, tmin, tmax, self.dt)
+        self.n = self.batch.n
+        if self.n == 0:
+            return
+        self.cd = get_device(device)
+        self.chunk = _chunk_size(self.cd, chunk_size)
+        options = ("-D", f"PYRT_HAS_FP64={int(self.cd.has_fp64)}")
+        self.program = get_program(self.cd, "scene", precision, options)
+        key = (scene.version, self.dt.str)
+        packed: PackedScene | None = scene._packed.get(key)
+        if packed is None:
+            packed = pack(scene.objects, self.dt)
+            scene._packed[key] = packed
+        self.packed = packed
+        self.n_obj = len(scene)
+        self.scene_bufs = [buffers.input_buffer(self.cd, a) for a in
+                           (packed.obj_i, packed.obj_r, packed.verts, packed.faces)]
+
+    def chunks(self):
+        for start in range(0, self.n, self.chunk):
+            yield start, min(self.n, start + self.chunk)
+
+    def ray_args(self, start: int, stop: int) -> list:
+        b = self.batch
+        args: list = []
+        for src in (b.origins, b.directions):
+            args += [buffers.input_buffer(self.cd, src.chunk(start, stop)), np.uint32(src.stride),
+                     np.uint32(src.offset)]
+        for src in (b.tmin, b.tmax):
+            args += [buffers.input_buffer(self.cd, src.chunk(start, stop)), np.uint32(src.stride)]
+        obj_i, obj_r, verts, faces = self.scene_bufs
+        args += [obj_i, obj_r, np.int32(self.n_obj), verts, faces, np.uint64(stop - start)]
+        return args
+
+    def run(self, name: str, start: int, stop: int, outputs: list[np.ndarray], extra=()) -> None:
+        out_bufs = [buffers.output_buffer(self.cd, o) for o in outputs]
+        knl = self.program.kernel(name)
+        knl(self.cd.queue, (buffers.global_size(stop - start, LOCAL_SIZE),), (LOCAL_SIZE,),
+            *self.ray_args(start, stop), *extra, *out_bufs)
+        for buf, arr in zip(out_bufs, outputs):
+            buffers.read_back(self.cd, buf, arr)
+
+
+def cast_rays(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size) -> Hits:
+    job = _Launch(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size)
+    n, dt = job.n, job.dt
+    t = np.empty(n, dt)
+    geom = np.empty(n, np.int32)
+    prim = np.empty(n, np.int32)
+    uv = np.empty((n, 2), dt)
+    normal = np.empty((n, 3), dt)
+    if n:
+        for s, e in job.chunks():
+            job.run("scene_closest_hit", s, e, [t[s:e], geom[s:e], prim[s:e], uv[s:e],
+                                                normal[s:e]])
+    d = _directions(job.batch, dt)
+    front = np.einsum("ij,ij->i", d, normal) < 0 if n else np.zeros(0, bool)
+    shape = job.batch.shape
+    return Hits({
+        "t_hit": t.reshape(shape), "hit": (geom >= 0).reshape(shape),
+        "geometry_ids": geom.reshape(shape), "primitive_ids": prim.reshape(shape),
+        "primitive_uvs": uv.reshape(*shape, 2), "primitive_normals": normal.reshape(*shape, 3),
+        "front_face": front.reshape(shape),
+    })
+
+
+def _directions(batch: RayBatch, dt) -> np.ndarray:
+    src = batch.directions
+    if src.stride == 2:
+        return src.rows[:, 3:6]
+    if src.stride == 0:
+        return np.broadcast_to(src.rows, (batch.n, 3))
+    return src.rows
+
+
+def test_occlusions(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size):
+    job = _Launch(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size)
+    out = np.zeros(job.n, np.uint8)
+    if job.n:
+        for s, e in job.chunks():
+            job.run("scene_any_hit", s, e, [out[s:e]])
+    return out.view(bool).reshape(job.batch.shape)
+
+
+def count_intersections(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size):
+    job = _Launch(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size)
+    return _counts(job).reshape(job.batch.shape)
+
+
+def _counts(job: _Launch) -> np.ndarray:
+    out = np.zeros(job.n, np.int32)
+    if job.n:
+        for s, e in job.chunks():
+            job.run("scene_count", s, e, [out[s:e]])
+    return out
+
+
+def list_intersections(scene, rays, origins, directions, tmin, tmax, dtype, device,
+                       chunk_size) -> Intersections:
+    job = _Launch(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size)
+    counts = _counts(job)
+    splits = np.zeros(job.n + 1, np.int64)
+    np.cumsum(counts, out=splits[1:])
+    total = int(splits[-1])
+    t = np.empty(total, job.dt)
+    geom = np.empty(total, np.int32)
+    prim = np.empty(total, np.int32)
+    normal = np.empty((total, 3), job.dt)
+    if total:
+        for s, e in job.chunks():
+            a, b = splits[s], splits[e]
+            if a == b:
+                continue
+            offsets = np.ascontiguousarray(splits[s:e] - a)
+            job.run("scene_list", s, e, [t[a:b], geom[a:b], prim[a:b], normal[a:b]],
+                    extra=[buffers.input_buffer(job.cd, offsets)])
+    return Intersections({
+        "ray_splits": splits, "ray_ids": np.repeat(np.arange(job.n, dtype=np.int64), counts),
+        "t_hit": t, "geometry_ids": geom, "primitive_ids": prim, "primitive_normals": normal,
+    })

@@ -1,0 +1,94 @@
+"""Turning the queries' ray arguments into what the kernels read, without copies where
+possible: an (N, 6) array is read in place with stride 2; one origin for many directions is
+read with stride 0; tmin/tmax scalars likewise."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class Source:
+    """Rows of 3-vectors (or of two, for (N, 6) rays) read at ``row·stride + offset``."""
+
+    rows: np.ndarray  # (R, 3) or (R, 6) contiguous
+    stride: int       # in units of 3 reals: 0 (broadcast), 1, or 2 for (N, 6)
+    offset: int
+
+    def chunk(self, start: int, stop: int) -> np.ndarray:
+        return self.rows if self.stride == 0 else self.rows[start:stop]
+
+
+@dataclass
+class RayBatch:
+    shape: tuple[int, ...]
+    n: int
+    origins: Source
+    directions: Source
+    tmin: Source
+    tmax: Source
+
+
+def _numeric(name: str, value, dtype) -> np.ndarray:
+    if isinstance(value, (str, bytes)):
+        raise TypeError(f"{name} must be a numeric array, not {type(value).__name__}")
+    try:
+        arr = np.asarray(value)
+    except (ValueError, TypeError) as exc:
+        raise ValueError(f"{name} must be a rectangular numeric array ({exc})") from exc
+    if arr.dtype == object or not (np.issubdtype(arr.dtype, np.integer)
+                                   or np.issubdtype(arr.dtype, np.floating)):
+        raise TypeError(f"{name} must hold real numbers, got dtype {arr.dtype}")
+    return arr.astype(dtype, copy=False)
+
+
+def _vectors(name: str, arr: np.ndarray, shape: tuple[int, ...]) -> Source:
+    if arr.shape[:-1] == shape:
+        return Source(np.ascontiguousarray(arr.reshape(-1, 3)), 1, 0)
+    if arr.size == 3:
+        return Source(np.ascontiguousarray(arr.reshape(1, 3)), 0, 0)
+    return Source(np.ascontiguousarray(np.broadcast_to(arr, (*shape, 3)).reshape(-1, 3)), 1, 0)
+
+
+def _window(name: str, value, shape: tuple[int, ...], dtype) -> Source:
+    arr = _numeric(name, value, dtype)
+    if arr.ndim == 0 or arr.size == 1 and arr.ndim <= len(shape):
+        return Source(np.ascontiguousarray(arr.reshape(1)), 0, 0)
+    try:
+        full = np.broadcast_to(arr, shape)
+    except ValueError:
+        raise ValueError(f"{name} must be a scalar or an array of the rays' shape {shape}, "
+                         f"got shape {arr.shape}") from None
+    return Source(np.ascontiguousarray(full.reshape(-1)), 1, 0)
+
+
+def ray_batch(rays, origins, directions, tmin, tmax, dtype) -> RayBatch:
+    """Validate and pack the ray arguments (see Scene.cast_rays)."""
+    if rays is not None:
+        if origins is not None or directions is not None:
+            raise ValueError("pass either rays or origins and directions, not both")
+        r = _numeric("rays", rays, dtype)
+        if r.ndim < 1 or r.shape[-1] != 6:
+            raise ValueError(f"rays must have shape (..., 6), got {r.shape}")
+        shape = r.shape[:-1]
+        rows = np.ascontiguousarray(r.reshape(-1, 6))
+        o_src, d_src = Source(rows, 2, 0), Source(rows, 2, 1)
+    else:
+        if origins is None or directions is None:
+            raise ValueError("pass rays of shape (..., 6), or both origins and directions")
+        o = _numeric("origins", origins, dtype)
+        d = _numeric("directions", directions, dtype)
+        for name, arr in (("origins", o), ("directions", d)):
+            if arr.ndim < 1 or arr.shape[-1] != 3:
+                raise ValueError(f"{name} must have shape (..., 3), got {arr.shape}")
+        try:
+            shape = np.broadcast_shapes(o.shape[:-1], d.shape[:-1])
+        except ValueError:
+            raise ValueError(f"origins {o.shape} and directions {d.shape} do not broadcast "
+                             "together") from None
+        o_src, d_src = _vectors("origins", o, shape), _vectors("directions", d, shape)
+    n = int(np.prod(shape, dtype=np.int64))
+    return RayBatch(shape, n, o_src, d_src, _window("tmin", tmin, shape, dtype),
+                    _window("tmax", tmax, shape, dtype))

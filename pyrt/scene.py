@@ -1,0 +1,166 @@
+"""``pyrt.Scene``: objects in POV-Ray's left-handed, y-up world, and the batch queries.
+
+A Scene is plain, picklable data: adding an object validates and stores its parameters;
+the packed arrays and OpenCL programs are built lazily, per process, when a query runs.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import geometry as g
+from .device import DeviceLike
+from .hits import Hits, Intersections
+
+
+class Scene:
+    """A list of objects, each with a geometry id (0, 1, 2, ... in order of addition).
+
+    Every ``add_*`` takes ``transform=`` (a 4x4 object-to-world affine, e.g. from
+    :mod:`pyrt.math`; rays are intersected in object space) and ``name=``, and raises
+    ValueError naming the argument for degenerate or non-finite parameters.
+    """
+
+    def __init__(self) -> None:
+        self._objects: list[g.Geometry] = []
+        self._version = 0
+        self._packed: dict = {}
+
+    # -- pickling: caches stay behind -----------------------------------------------------
+    def __getstate__(self):
+        return {"_objects": self._objects, "_version": self._version}
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self._packed = {}
+
+    def __len__(self) -> int:
+        return len(self._objects)
+
+    @property
+    def objects(self) -> tuple[g.Geometry, ...]:
+        return tuple(self._objects)
+
+    @property
+    def version(self) -> int:
+        """Increases with every change; packed device data is rebuilt when it moves."""
+        return self._version
+
+    def _add(self, kind: str, params: dict, transform, name) -> int:
+        record = g.Geometry(kind, params, g.transform_matrix(transform), g.name_of(name))
+        self._objects.append(record)
+        self._version += 1
+        self._packed.clear()
+        return len(self._objects) - 1
+
+    # -- primitives --------------------------------------------------------------------------
+    def add_sphere(self, center, radius, *, transform=None, name=None) -> int:
+        """POV-Ray ``sphere { center, radius }``."""
+        return self._add("sphere", {"center": g.point("center", center),
+                                    "radius": g.positive("radius", radius)}, transform, name)
+
+    def add_plane(self, normal, distance, *, transform=None, name=None) -> int:
+        """POV-Ray ``plane { normal, distance }``: the points with n̂·P = distance, the normal
+        normalised first (so ``plane {<0, 2, 0>, 1}`` is y = 1)."""
+        from .math import _validate
+
+        return self._add("plane", {"normal": g.unit_vector("normal", normal),
+                                   "distance": _validate.as_scalar("distance", distance)},
+                         transform, name)
+
+    def add_box(self, corner1, corner2, *, transform=None, name=None) -> int:
+        """POV-Ray ``box { corner1, corner2 }``, axis-aligned in object space (corners in any
+        order, sorted per axis)."""
+        a, b = g.point("corner1", corner1), g.point("corner2", corner2)
+        if np.any(a == b):
+            raise ValueError("corner1 and corner2 must differ in every coordinate "
+                             "(the box would be flat)")
+        return self._add("box", {"lo": np.minimum(a, b), "hi": np.maximum(a, b)}, transform, name)
+
+    def add_cylinder(self, base, cap, radius, open=False, *, transform=None, name=None) -> int:
+        """POV-Ray ``cylinder { base, cap, radius [open] }``: closed by two cap discs unless
+        ``open``."""
+        b, c = g.point("base", base), g.point("cap", cap)
+        g.distinct_points("base", b, "cap", c)
+        return self._add("cylinder", {"base": b, "cap": c, "radius": g.positive("radius", radius),
+                                      "open": _flag("open", open)}, transform, name)
+
+    def add_cone(self, base, base_radius, cap, cap_radius, open=False, *, transform=None,
+                 name=None) -> int:
+        """POV-Ray ``cone { base, base_radius, cap, cap_radius [open] }``: a frustum; one radius
+        may be 0 (that end is a point)."""
+        b, c = g.point("base", base), g.point("cap", cap)
+        g.distinct_points("base", b, "cap", c)
+        rb, rc = g.non_negative("base_radius", base_radius), g.non_negative("cap_radius", cap_radius)
+        if rb == 0 and rc == 0:
+            raise ValueError("base_radius and cap_radius must not both be 0")
+        return self._add("cone", {"base": b, "base_radius": rb, "cap": c, "cap_radius": rc,
+                                  "open": _flag("open", open)}, transform, name)
+
+    def add_disc(self, center, normal, radius, hole_radius=0.0, *, transform=None,
+                 name=None) -> int:
+        """POV-Ray ``disc { center, normal, radius [, hole_radius] }``."""
+        r = g.positive("radius", radius)
+        hole = g.non_negative("hole_radius", hole_radius)
+        if hole >= r:
+            raise ValueError(f"hole_radius must be smaller than radius ({hole} >= {r})")
+        return self._add("disc", {"center": g.point("center", center),
+                                  "normal": g.unit_vector("normal", normal), "radius": r,
+                                  "hole_radius": hole}, transform, name)
+
+    def add_triangle(self, a, b, c, *, transform=None, name=None) -> int:
+        """POV-Ray ``triangle { a, b, c }``; its geometric normal is (b − a) × (c − a)."""
+        pa, pb, pc = g.point("a", a), g.point("b", b), g.point("c", c)
+        if not g.triangle_area_ok(pa, pb, pc):
+            raise ValueError("a, b, c must span a triangle of non-zero area")
+        return self._add("triangle", {"vertices": np.stack([pa, pb, pc]),
+                                      "faces": np.array([[0, 1, 2]], dtype=np.int32)},
+                         transform, name)
+
+    def add_mesh(self, vertices, faces, *, transform=None, name=None) -> int:
+        """A triangle mesh: ``vertices`` (V, 3) float, ``faces`` (F, 3) int indices. Each face's
+        geometric normal is (v1 − v0) × (v2 − v0); ``primitive_ids`` are face indices."""
+        v, f = g.mesh_arrays(vertices, faces)
+        return self._add("mesh", {"vertices": v, "faces": f}, transform, name)
+
+    # -- queries -------------------------------------------------------------------------------
+    def cast_rays(self, rays=None, *, origins=None, directions=None, tmin=0.0, tmax=np.inf,
+                  dtype=np.float32, device: DeviceLike = None, chunk_size: int | None = None
+                  ) -> Hits:
+        """The closest crossing of each ray with t in (tmin, tmax); see :class:`Hits`."""
+        from .queries import cast_rays
+
+        return cast_rays(self, rays, origins, directions, tmin, tmax, dtype, device, chunk_size)
+
+    def test_occlusions(self, rays=None, *, origins=None, directions=None, tmin=0.0,
+                        tmax=np.inf, dtype=np.float32, device: DeviceLike = None,
+                        chunk_size: int | None = None) -> np.ndarray:
+        """True where any crossing has t in (tmin, tmax) (each ray stops at its first)."""
+        from .queries import test_occlusions
+
+        return test_occlusions(self, rays, origins, directions, tmin, tmax, dtype, device,
+                               chunk_size)
+
+    def count_intersections(self, rays=None, *, origins=None, directions=None, tmin=0.0,
+                            tmax=np.inf, dtype=np.float32, device: DeviceLike = None,
+                            chunk_size: int | None = None) -> np.ndarray:
+        """The number of surface crossings with t in (tmin, tmax), int32."""
+        from .queries import count_intersections
+
+        return count_intersections(self, rays, origins, directions, tmin, tmax, dtype, device,
+                                   chunk_size)
+
+    def list_intersections(self, rays=None, *, origins=None, directions=None, tmin=0.0,
+                           tmax=np.inf, dtype=np.float32, device: DeviceLike = None,
+                           chunk_size: int | None = None) -> Intersections:
+        """Every crossing with t in (tmin, tmax), as CSR arrays; see :class:`Intersections`."""
+        from .queries import list_intersections
+
+        return list_intersections(self, rays, origins, directions, tmin, tmax, dtype, device,
+                                  chunk_size)
+
+
+def _flag(name: str, value) -> bool:
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name} must be True or False, not {value!r}")
+    return bool(value)
