@@ -1,0 +1,243 @@
+"""A float64/extended-precision numpy reference for every primitive, written another way than
+the kernels: the tests' oracle and the benchmarks' numpy baseline.
+
+Where the kernels recentre the ray and use the half-coefficient quadratic, the reference
+writes each quadric in a local frame and solves the textbook quadratic in ``np.longdouble``
+(80-bit on x86-64: its 64-bit mantissa absorbs the cancellation of far origins); the box is
+six face planes with point-in-rectangle tests instead of slabs; triangles use Möller–Trumbore
+instead of the watertight shear test.
+
+``crossings(scene, o, d)`` returns every crossing of every ray's whole line (no window) as flat
+arrays; :func:`closest`, :func:`count` and :func:`occluded` apply a (tmin, tmax) window.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .geometry import Geometry
+
+LD = np.longdouble
+
+
+@dataclass
+class Crossings:
+    ray: np.ndarray    # (K,) int64
+    t: np.ndarray      # (K,) float64
+    geom: np.ndarray   # (K,) int32
+    part: np.ndarray   # (K,) int32
+    normal: np.ndarray  # (K, 3) float64, world space, unit, outward
+
+
+def _frame(axis: np.ndarray) -> np.ndarray:
+    """Rows e1, e2, axis: an orthonormal frame whose third row is the unit axis."""
+    a = axis / np.linalg.norm(axis)
+    helper = np.eye(3)[np.argmin(np.abs(a))]
+    e1 = np.cross(helper, a)
+    e1 /= np.linalg.norm(e1)
+    return np.stack([e1, np.cross(a, e1), a])
+
+
+def _quadratic(a, b, c):
+    """Both roots of a t² + b t + c = 0 (textbook formula, long double); NaN where none."""
+    disc = b * b - 4 * a * c
+    ok = (disc > 0) & (a != 0)
+    s = np.sqrt(np.where(ok, disc, 0))
+    safe_a = np.where(a != 0, a, 1)
+    r1 = np.where(ok, (-b - s) / (2 * safe_a), np.nan)
+    r2 = np.where(ok, (-b + s) / (2 * safe_a), np.nan)
+    return r1, r2
+
+
+def _emit(out, ray_idx, t, part, normal_obj):
+    keep = np.isfinite(t)
+    out.append((ray_idx[keep], t[keep], np.broadcast_to(part, t.shape)[keep],
+                np.broadcast_to(normal_obj, (*t.shape, 3))[keep]))
+
+
+def _quadric_body(o, d, frame, base, radius_at, slope, height):
+    """x² + y² = (r0 + k z)² in the local frame at `base`; keep 0 <= z <= height."""
+    lo = (o - base) @ frame.T
+    ld = d @ frame.T
+    r0, k = radius_at, slope
+    a = ld[:, 0] ** 2 + ld[:, 1] ** 2 - (k * ld[:, 2]) ** 2
+    b = 2 * (lo[:, 0] * ld[:, 0] + lo[:, 1] * ld[:, 1] - k * ld[:, 2] * (r0 + k * lo[:, 2]))
+    c = lo[:, 0] ** 2 + lo[:, 1] ** 2 - (r0 + k * lo[:, 2]) ** 2
+    results = []
+    for t in _quadratic(a, b, c):
+        p = lo + t[:, None] * ld
+        inside = (p[:, 2] >= 0) & (p[:, 2] <= height)
+        t = np.where(inside, t, np.nan)
+        radial = p[:, :2] / np.linalg.norm(p[:, :2], axis=1, keepdims=True)
+        n_local = np.concatenate([radial, np.full((len(t), 1), -k, dtype=LD)], axis=1)
+        results.append((t, n_local @ frame))
+    return lo, ld, results
+
+
+def _caps(lo, ld, frame, radii, height):
+    out = []
+    for part, (z, r) in enumerate(((0.0, radii[0]), (height, radii[1])), start=1):
+        if r <= 0:
+            continue
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (z - lo[:, 2]) / ld[:, 2]
+        p = lo + t[:, None] * ld
+        ok = np.isfinite(t) & (p[:, 0] ** 2 + p[:, 1] ** 2 <= r * r)
+        n = frame[2] * (-1 if part == 1 else 1)
+        out.append((np.where(ok, t, np.nan), part, n))
+    return out
+
+
+def _object_crossings(obj: Geometry, o: np.ndarray, d: np.ndarray):
+    """(t, part, object-space normal) triples for one object, rays in object space (LD)."""
+    p = obj.params
+    n = len(o)
+    idx = np.arange(n)
+    out = []
+    if obj.kind == "sphere":
+        c, r = p["center"].astype(LD), LD(p["radius"])
+        oc = o - c
+        a = np.sum(d * d, axis=1)
+        b = 2 * np.sum(d * oc, axis=1)
+        cc = np.sum(oc * oc, axis=1) - r * r
+        for t in _quadratic(a, b, cc):
+            _emit(out, idx, t, 0, (o + t[:, None] * d - c) / r)
+    elif obj.kind == "plane":
+        nn = p["normal"].astype(LD)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (LD(p["distance"]) - o @ nn) / (d @ nn)
+        _emit(out, idx, t, 0, nn)
+    elif obj.kind == "box":
+        lo, hi = p["lo"].astype(LD), p["hi"].astype(LD)
+        for axis in range(3):
+            others = [k for k in range(3) if k != axis]
+            for side, plane in ((0, lo[axis]), (1, hi[axis])):
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    t = (plane - o[:, axis]) / d[:, axis]
+                q = o + t[:, None] * d
+                inside = np.all([(q[:, k] >= lo[k]) & (q[:, k] <= hi[k]) for k in others], axis=0)
+                normal = np.zeros(3, dtype=LD)
+                normal[axis] = 1 if side else -1
+                _emit(out, idx, np.where(inside & np.isfinite(t), t, np.nan), 2 * axis + side,
+                      normal)
+    elif obj.kind in ("cylinder", "cone"):
+        base, cap = p["base"].astype(np.float64), p["cap"].astype(np.float64)
+        height = float(np.linalg.norm(cap - base))
+        frame = _frame(cap - base).astype(LD)
+        if obj.kind == "cylinder":
+            radii = (p["radius"], p["radius"])
+        else:
+            radii = (p["base_radius"], p["cap_radius"])
+        k = (LD(radii[1]) - LD(radii[0])) / LD(height)
+        lo, ld, body = _quadric_body(o, d, frame, base.astype(LD), LD(radii[0]), k, LD(height))
+        for t, normal in body:
+            _emit(out, idx, t, 0, normal)
+        if not p["open"]:
+            for t, part, normal in _caps(lo, ld, frame, radii, LD(height)):
+                _emit(out, idx, t, part, normal)
+    elif obj.kind == "disc":
+        c, nn = p["center"].astype(LD), p["normal"].astype(LD)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = ((c - o) @ nn) / (d @ nn)
+        q = o + t[:, None] * d - c
+        rho2 = np.sum(q * q, axis=1)
+        ok = np.isfinite(t) & (rho2 <= LD(p["radius"]) ** 2) & (rho2 >= LD(p["hole_radius"]) ** 2)
+        _emit(out, idx, np.where(ok, t, np.nan), 0, nn)
+    else:  # triangle, mesh: Möller–Trumbore per face
+        verts = p["vertices"].astype(LD)
+        for f, (i0, i1, i2) in enumerate(p["faces"]):
+            a, b, c = verts[i0], verts[i1], verts[i2]
+            e1, e2 = b - a, c - a
+            pv = np.cross(d, e2)
+            det = pv @ e1
+            with np.errstate(divide="ignore", invalid="ignore"):
+                inv = 1 / det
+                tv = o - a
+                u = np.sum(tv * pv, axis=1) * inv
+                qv = np.cross(tv, e1)
+                v = np.sum(d * qv, axis=1) * inv
+                t = (qv @ e2) * inv
+            ok = (det != 0) & (u >= 0) & (v >= 0) & (u + v <= 1)
+            _emit(out, idx, np.where(ok, t, np.nan), f, np.cross(e1, e2))
+    return out
+
+
+def crossings(objects: tuple[Geometry, ...], origins, directions) -> Crossings:
+    """Every crossing of every ray's line with every object (world space in and out)."""
+    o_w = np.asarray(origins, dtype=np.float64).reshape(-1, 3)
+    d_w = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
+    valid = np.all(np.isfinite(o_w), axis=1) & np.all(np.isfinite(d_w), axis=1) & \
+        np.any(d_w != 0, axis=1)
+    rays, ts, geoms, parts, normals = [], [], [], [], []
+    for k, obj in enumerate(objects):
+        if obj.transform is not None:
+            inv = np.linalg.inv(obj.transform)
+            o = (o_w.astype(LD) @ inv[:3, :3].T.astype(LD)) + inv[:3, 3].astype(LD)
+            d = d_w.astype(LD) @ inv[:3, :3].T.astype(LD)
+            to_world = inv[:3, :3].T  # world_from_object's inverse transpose
+        else:
+            o, d, to_world = o_w.astype(LD), d_w.astype(LD), np.eye(3)
+        with np.errstate(all="ignore"):  # NaN marks 'no crossing' throughout
+            found = _object_crossings(obj, o, d)
+        for ray_idx, t, part, n_obj in found:
+            n = np.asarray(n_obj, dtype=np.float64) @ to_world.T
+            n /= np.linalg.norm(n, axis=1, keepdims=True)
+            rays.append(ray_idx)
+            ts.append(np.asarray(t, dtype=np.float64))
+            geoms.append(np.full(len(t), k, np.int32))
+            parts.append(np.asarray(part, np.int32))
+            normals.append(n)
+    if not rays:
+        return Crossings(np.zeros(0, np.int64), np.zeros(0), np.zeros(0, np.int32),
+                         np.zeros(0, np.int32), np.zeros((0, 3)))
+    c = Crossings(np.concatenate(rays).astype(np.int64), np.concatenate(ts),
+                  np.concatenate(geoms), np.concatenate(parts), np.concatenate(normals))
+    keep = valid[c.ray]
+    return Crossings(c.ray[keep], c.t[keep], c.geom[keep], c.part[keep], c.normal[keep])
+
+
+def in_window(c: Crossings, n: int, tmin=0.0, tmax=np.inf) -> np.ndarray:
+    lo = np.broadcast_to(np.asarray(tmin, np.float64).reshape(-1), (n,))[c.ray]
+    hi = np.broadcast_to(np.asarray(tmax, np.float64).reshape(-1), (n,))[c.ray]
+    return (c.t > lo) & (c.t < hi)
+
+
+def closest(c: Crossings, n: int, tmin=0.0, tmax=np.inf):
+    """(t, geometry id, part, normal) of the nearest crossing per ray in (tmin, tmax)."""
+    w = in_window(c, n, tmin, tmax)
+    t = np.full(n, np.inf)
+    geom = np.full(n, -1, np.int32)
+    part = np.full(n, -1, np.int32)
+    normal = np.zeros((n, 3))
+    order = np.lexsort((-c.t[w], c.ray[w]))  # per ray, descending t: the last write wins
+    r = c.ray[w][order]
+    t[r] = c.t[w][order]
+    geom[r] = c.geom[w][order]
+    part[r] = c.part[w][order]
+    normal[r] = c.normal[w][order]
+    return t, geom, part, normal
+
+
+def count(c: Crossings, n: int, tmin=0.0, tmax=np.inf) -> np.ndarray:
+    return np.bincount(c.ray[in_window(c, n, tmin, tmax)], minlength=n).astype(np.int32)
+
+
+def stable_rays(objects: tuple[Geometry, ...], origins, directions, rel: float):
+    """(mask, closest) where mask marks the rays whose hit/miss, object and part stay the same
+    when the direction is nudged by ``rel`` (relative) four ways: the rays not within ``rel``
+    of grazing an edge or silhouette. ``closest`` is :func:`closest` of the unperturbed rays."""
+    o = np.asarray(origins, dtype=np.float64).reshape(-1, 3)
+    d = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
+    n = len(o)
+    base = closest(crossings(objects, o, d), n)
+    e1 = np.cross(d, [0.3, 0.5, 0.7])
+    e1 /= np.linalg.norm(e1, axis=1)[:, None]
+    e2 = np.cross(d / np.linalg.norm(d, axis=1)[:, None], e1)
+    ok = np.ones(n, bool)
+    step = np.linalg.norm(d, axis=1)[:, None] * rel
+    for e in (e1, -e1, e2, -e2):
+        _, g, p, _ = closest(crossings(objects, o, d + step * e), n)
+        ok &= (g == base[1]) & (p == base[2])
+    return ok, base
