@@ -7,7 +7,6 @@ On CPU devices the kernels read and write the numpy arrays in place (see buffers
 from __future__ import annotations
 
 import numpy as np
-import pyopencl as cl
 
 from . import buffers
 from .device import ComputeDevice, get_device
@@ -92,7 +91,7 @@ def cast_rays(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk
         for s, e in job.chunks():
             job.run("scene_closest_hit", s, e, [t[s:e], geom[s:e], prim[s:e], uv[s:e],
                                                 normal[s:e]])
-    d = _directions(job.batch, dt)
+    d = _directions(job.batch)
     front = np.einsum("ij,ij->i", d, normal) < 0 if n else np.zeros(0, bool)
     shape = job.batch.shape
     return Hits({
@@ -103,7 +102,7 @@ def cast_rays(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk
     })
 
 
-def _directions(batch: RayBatch, dt) -> np.ndarray:
+def _directions(batch: RayBatch) -> np.ndarray:
     src = batch.directions
     if src.stride == 2:
         return src.rows[:, 3:6]

@@ -11,6 +11,7 @@ import numpy as np
 from . import geometry as g
 from .device import DeviceLike
 from .hits import Hits, Intersections
+from .math import _validate
 
 
 class Scene:
@@ -62,8 +63,6 @@ class Scene:
     def add_plane(self, normal, distance, *, transform=None, name=None) -> int:
         """POV-Ray ``plane { normal, distance }``: the points with n̂·P = distance, the normal
         normalised first (so ``plane {<0, 2, 0>, 1}`` is y = 1)."""
-        from .math import _validate
-
         return self._add("plane", {"normal": g.unit_vector("normal", normal),
                                    "distance": _validate.as_scalar("distance", distance)},
                          transform, name)
