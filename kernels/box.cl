@@ -4,53 +4,59 @@
  * t_near, or t_far for the exit). Slabs are intersected with divisions, not reciprocals, and
  * a direction component of exactly 0 is handled apart (inside that slab: no constraint;
  * outside: miss), so 0·inf never makes a NaN.
- * Parameters: lo.xyz, hi.xyz. Parts: the face, 0 −x, 1 +x, 2 −y, 3 +y, 4 −z, 5 +z.
+ * Record: reference point = the box's centre; parameters: the half extents h.xyz (the local
+ * box is [−h, h]). Parts: the face, 0 −x, 1 +x, 2 −y, 3 +y, 4 −z, 5 +z; slot 0 entry, 1 exit.
  * uv: the hit point's position across the face, each in [0, 1] (x then y then z, skipping
  * the face's own axis).
  */
 #include "common/hit.h"
 
-inline void box_crossings(real3 o, real3 d, __global const real *prm, pyrt_crossings *out)
+PYRT_FN void box_slab(realv o, realv d, real h, int axis, realv *t_near, idxv *f_near,
+                      realv *t_far, idxv *f_far, maskv *miss)
 {
-    real lo[3] = {prm[0], prm[1], prm[2]};
-    real hi[3] = {prm[3], prm[4], prm[5]};
-    real oo[3] = {o.x, o.y, o.z};
-    real dd[3] = {d.x, d.y, d.z};
-    real t_near = -INFINITY, t_far = INFINITY;
-    int face_near = -1, face_far = -1;
-    for (int axis = 0; axis < 3; axis++) {
-        if (dd[axis] == R(0.0)) {
-            if (oo[axis] < lo[axis] || oo[axis] > hi[axis])
-                return;
-            continue;
-        }
-        real ta = (lo[axis] - oo[axis]) / dd[axis];
-        real tb = (hi[axis] - oo[axis]) / dd[axis];
-        int fa = 2 * axis, fb = 2 * axis + 1;
-        if (ta > tb) {
-            real tt = ta; ta = tb; tb = tt;
-            int ff = fa; fa = fb; fb = ff;
-        }
-        if (ta > t_near) { t_near = ta; face_near = fa; }
-        if (tb < t_far) { t_far = tb; face_far = fb; }
-    }
-    if (t_near < t_far) {
-        pyrt_crossings_push(out, t_near, face_near);
-        pyrt_crossings_push(out, t_far, face_far);
-    }
+    realv ta = (-h - o) / d, tb = (h - o) / d;
+    maskv flip = ta > tb;
+    realv lo = flip ? tb : ta, hi = flip ? ta : tb;
+    idxv flo = flip ? (idxv)(2 * axis + 1) : (idxv)(2 * axis);
+    idxv fhi = flip ? (idxv)(2 * axis) : (idxv)(2 * axis + 1);
+    maskv parallel = d == R(0.0);
+    *miss = *miss || (parallel && (o < -h || o > h));
+    maskv nearer = !parallel && lo > *t_near, farther = !parallel && hi < *t_far;
+    *t_near = nearer ? lo : *t_near;
+    *f_near = nearer ? flo : *f_near;
+    *t_far = farther ? hi : *t_far;
+    *f_far = farther ? fhi : *f_far;
 }
 
-inline real3 box_normal(real3 p, int part, __global const real *prm)
+PYRT_FN void box_crossings(pyrt_local_ray lr, __global const wide *prm, int flags,
+                           pyrt_crossings *out)
 {
-    real s = (part & 1) ? R(1.0) : R(-1.0);
-    int axis = part >> 1;
-    return (real3)(axis == 0 ? s : R(0.0), axis == 1 ? s : R(0.0), axis == 2 ? s : R(0.0));
+    realv t_near = (realv)(-INFINITY), t_far = (realv)INFINITY;
+    idxv f_near = (idxv)0, f_far = (idxv)0;
+    maskv miss = PYRT_MASK(false);
+    box_slab(lr.o.x, lr.d.x, prm[0], 0, &t_near, &f_near, &t_far, &f_far, &miss);
+    box_slab(lr.o.y, lr.d.y, prm[1], 1, &t_near, &f_near, &t_far, &f_far, &miss);
+    box_slab(lr.o.z, lr.d.z, prm[2], 2, &t_near, &f_near, &t_far, &f_far, &miss);
+    maskv ok = !miss && t_near < t_far;
+    out->t0 = ok ? t_near : (realv)NAN;
+    out->p0 = f_near;
+    out->t1 = ok ? t_far : (realv)NAN;
+    out->p1 = f_far;
 }
 
-inline real2 box_uv(real3 p, int part, __global const real *prm)
+PYRT_FN vec3 box_normal(vec3 p, idxv part, pyrt_lrec prm)
 {
-    real3 lo = (real3)(prm[0], prm[1], prm[2]);
-    real3 q = (p - lo) / ((real3)(prm[3], prm[4], prm[5]) - lo);
-    int axis = part >> 1;
-    return axis == 0 ? (real2)(q.y, q.z) : axis == 1 ? (real2)(q.x, q.z) : (real2)(q.x, q.y);
+    realv s = (part & 1) != 0 ? (realv)R(1.0) : (realv)R(-1.0);
+    idxv axis = part >> 1;
+    realv zero = (realv)R(0.0);
+    return v3(axis == 0 ? s : zero, axis == 1 ? s : zero, axis == 2 ? s : zero);
+}
+
+PYRT_FN vec2 box_uv(vec3 p, idxv part, pyrt_lrec prm)
+{
+    vec3 h = lrec_v3(prm, 0);
+    vec3 q = v3((p.x + h.x) / (R(2.0) * h.x), (p.y + h.y) / (R(2.0) * h.y),
+                (p.z + h.z) / (R(2.0) * h.z));
+    idxv axis = part >> 1;
+    return v2(axis == 0 ? q.y : q.x, axis == 2 ? q.y : q.z);
 }

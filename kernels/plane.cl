@@ -2,31 +2,32 @@
  *
  * Math: notes 5.2.2 with ERRATA (t = ((Pp − O)·n)/(D·n), here with n·Pp = d:
  * t = (d − n·O)/(n·D)). A ray parallel to the plane (n·D = 0) misses.
- * Parameters: N̂.xyz, d. Part 0. uv: the hit point's coordinates along two fixed unit vectors
- * of the plane (u along N̂ × a, v along N̂ × u, a the axis least aligned with N̂).
+ * Numerics: near-parallel rays amplify the rounding of n·D and n·O by 1/cos, so both are
+ * taken with pyrt_dot_accurate (math.h). A transformed plane is intersected as the world-space
+ * plane it is (the host computes it in float64), so that no rounded transform of the ray
+ * origin enters t; it is not recentred either (reference point 0, t0 = 0).
+ * Parameters: N̂.xyz, d (object space, for the normal and uv), then N'.xyz, d' (world space).
+ * Part 0, slot 0. uv: the hit point's coordinates along two fixed unit
+ * vectors of the plane (u along N̂ × a, v along N̂ × u, a the axis least aligned with N̂).
  */
 #include "common/hit.h"
 
-inline void plane_crossings(real3 o, real3 d, __global const real *prm, pyrt_crossings *out)
+PYRT_FN void plane_crossings(pyrt_local_ray lr, __global const wide *prm, int flags,
+                             pyrt_crossings *out)
 {
-    real3 n = (real3)(prm[0], prm[1], prm[2]);
-    real denom = dot(n, d);
-    if (denom != R(0.0))
-        pyrt_crossings_push(out, (prm[3] - dot(n, o)) / denom, 0);
+    /* the world-space plane (prm[4..7]) met by the world ray (scene.cl passes it untouched) */
+    wvec3 n = w3_rec(prm + 4);
+    widev nd = pyrt_dot_accurate(n, lr.dw);
+    realv denom = pyrt_narrow(nd);
+    realv t = pyrt_narrow(((widev)prm[7] - pyrt_dot_accurate(n, lr.ow)) / nd);
+    out->t0 = denom != R(0.0) ? t : (realv)NAN;
 }
 
-inline real3 plane_normal(real3 p, int part, __global const real *prm)
-{
-    return (real3)(prm[0], prm[1], prm[2]);
-}
+PYRT_FN vec3 plane_normal(vec3 p, idxv part, pyrt_lrec prm) { return lrec_v3(prm, 0); }
 
-inline real2 plane_uv(real3 p, int part, __global const real *prm)
+PYRT_FN vec2 plane_uv(vec3 p, idxv part, pyrt_lrec prm)
 {
-    real3 n = (real3)(prm[0], prm[1], prm[2]);
-    real3 a = fabs(n.x) <= fabs(n.y) && fabs(n.x) <= fabs(n.z) ? (real3)(R(1.0), R(0.0), R(0.0))
-              : fabs(n.y) <= fabs(n.z)                       ? (real3)(R(0.0), R(1.0), R(0.0))
-                                                               : (real3)(R(0.0), R(0.0), R(1.0));
-    real3 u = normalize(cross(n, a));
-    real3 v = cross(n, u);
-    return (real2)(dot(p, u), dot(p, v));
+    vec3 u, v;
+    pyrt_frame_from_axis(lrec_v3(prm, 0), &u, &v);
+    return v2(v3_dot(p, u), v3_dot(p, v));
 }

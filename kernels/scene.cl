@@ -1,18 +1,24 @@
 /* scene.cl: every object of a scene intersected in one launch (a BVH comes later).
  *
- * Four epilogs share each primitive's one crossing routine: closest hit, any hit (early
- * exit), count of crossings, and the list of crossings. A crossing counts when
- * t_min < t < t_max (open window, NaN never counts).
+ * Four epilogs share each primitive's one crossing routine: closest hit, any hit, count of
+ * crossings, and the list of crossings. A crossing counts when t_min < t < t_max (open
+ * window; NaN never counts).
  *
- * Buffers (n rays, m objects; reals are float or double by PYRT_REAL_DOUBLE):
+ * Each work-item carries PYRT_LANES rays (real.h): work-item w has rays w·LANES + l. The loop
+ * over objects is the same for all lanes, so branching on an object's type or flags costs one
+ * scalar branch, and each primitive's arithmetic runs on whole SIMD registers.
+ *
+ * Buffers (n rays, m objects, F triangles; reals are float or double by PYRT_REAL_DOUBLE):
  *   ray_o, ray_d      reals; ray i's origin is the 3 reals at 3·(i·o_stride + o_offset), its
  *                     direction likewise (stride 0 broadcasts one vector to every ray; an
  *                     (N, 6) ray array is read with stride 2 and offsets 0 and 1)
  *   t_min, t_max      reals at i·tmin_stride, i·tmax_stride (stride 0: one scalar)
- *   obj_i             (m, 4) int: type, flags, first face, face count
- *   obj_r             (m, PYRT_OBJ_REALS): object_from_world (12), then the shape's parameters
- *   verts, faces      mesh vertices (V, 3) reals, faces (F, 3) int (global vertex indices)
- * A ray with a NaN or Inf component or a zero direction misses everything.
+ *   obj_i             (m, 4) int: type, flags, first triangle, triangle count
+ *   obj_r             (m, PYRT_OBJ_REALS): object_from_world (12, identity when none), the
+ *                     reference point (3, object space), then the shape's parameters
+ *   tri_r             (F, 9) reals: the vertices a, b, c of every mesh face, in its mesh's space
+ * Object k is geometry id k. A ray with a NaN or Inf component or a zero direction misses
+ * everything.
  */
 #include "sphere.cl"
 #include "plane.cl"
@@ -21,6 +27,7 @@
 #include "cone.cl"
 #include "disc.cl"
 #include "triangle.cl"
+#include "common/lanes.h"
 
 #define PYRT_SPHERE 0
 #define PYRT_PLANE 1
@@ -31,312 +38,374 @@
 #define PYRT_MESH 6
 
 #define PYRT_FLAG_TRANSFORM 1
-#define PYRT_FLAG_OPEN 2
 
 #define PYRT_OBJ_REALS 28
-#define PYRT_XFORM_REALS 12
+#define PYRT_PRM 15 /* parameters start after the transform and the reference point */
 
 #define PYRT_SCENE_ARGS                                                                     \
     __global const real *ray_o, const uint o_stride, const uint o_offset,                   \
     __global const real *ray_d, const uint d_stride, const uint d_offset,                   \
     __global const real *t_min_buf, const uint tmin_stride,                                  \
     __global const real *t_max_buf, const uint tmax_stride,                                  \
-    __global const int *obj_i, __global const real *obj_r, const int n_obj,                  \
-    __global const real *verts, __global const int *faces, const ulong n_rays
+    __global const int *obj_i, __global const wide *obj_r, const int n_obj,                  \
+    __global const real *tri_r, const ulong n_rays
 
-inline pyrt_ray pyrt_load_ray(size_t i, __global const real *ray_o, uint o_stride,
-                              uint o_offset, __global const real *ray_d, uint d_stride,
-                              uint d_offset, __global const real *t_min_buf, uint tmin_stride,
-                              __global const real *t_max_buf, uint tmax_stride)
+/* Ray index of lane l of work-item w, clamped to the last ray so that padding lanes read valid
+ * memory (their results are never stored). */
+#define PYRT_RAY_INDEX(w, l) ((w) * PYRT_LANES + (l) < n_rays ? (w) * PYRT_LANES + (l) : n_rays - 1)
+
+#define PYRT_LOAD_RAYS(w)                                                                   \
+    pyrt_load_rays((w), n_rays, ray_o, o_stride, o_offset, ray_d, d_stride, d_offset,         \
+                   t_min_buf, tmin_stride, t_max_buf, tmax_stride)
+
+/* One 3-vector per lane from a packed (N, 3) array read with a row stride (0: the same row
+ * for every ray) and a row offset. */
+PYRT_FN vec3 pyrt_load_rows(size_t w, ulong n_rays, __global const real *a, uint stride,
+                            uint offset)
 {
-    return pyrt_ray_make(vload3(i * o_stride + o_offset, ray_o),
-                         vload3(i * d_stride + d_offset, ray_d), t_min_buf[i * tmin_stride],
-                         t_max_buf[i * tmax_stride]);
-}
-
-#define PYRT_LOAD_RAY(i)                                                                   \
-    pyrt_load_ray((i), ray_o, o_stride, o_offset, ray_d, d_stride, d_offset, t_min_buf,     \
-                  tmin_stride, t_max_buf, tmax_stride)
-
-/* The ray in the object's own space (t is unchanged by an affine map). */
-inline void pyrt_object_ray(int flags, __global const real *rec, pyrt_ray r, real3 *o, real3 *d)
-{
-    if (flags & PYRT_FLAG_TRANSFORM) {
-        *o = pyrt_xform_point(rec, r.o);
-        *d = pyrt_xform_dir(rec, r.d);
-    } else {
-        *o = r.o;
-        *d = r.d;
+    if (stride == 0)
+        return v3_uniform(a + 3 * offset);
+#if PYRT_BLOCKS
+    if (stride == 1 && (w + 1) * PYRT_LANES <= n_rays)
+        return pyrt_load3_block(a + 3 * (w * PYRT_LANES + offset));
+#endif
+    realv x, y, z;
+#if PYRT_LANES == 1
+    size_t i = PYRT_RAY_INDEX(w, 0), j = 3 * (i * stride + offset);
+    x = a[j];
+    y = a[j + 1];
+    z = a[j + 2];
+#else
+    PYRT_FOR_LANES(l) {
+        size_t i = PYRT_RAY_INDEX(w, l), j = 3 * (i * stride + offset);
+        x[l] = a[j];
+        y[l] = a[j + 1];
+        z[l] = a[j + 2];
     }
+#endif
+    return v3(x, y, z);
 }
 
-inline void pyrt_analytic_crossings(int type, int flags, real3 o, real3 d,
-                                    __global const real *prm, pyrt_crossings *c)
+/* One real per lane, read with a stride (0: a scalar for every ray). */
+PYRT_FN realv pyrt_load_reals(size_t w, ulong n_rays, __global const real *a, uint stride)
 {
-    bool open = (flags & PYRT_FLAG_OPEN) != 0;
+    if (stride == 0)
+        return (realv)a[0];
+#if PYRT_BLOCKS
+    if (stride == 1 && (w + 1) * PYRT_LANES <= n_rays)
+        return pyrt_load_block(a + w * PYRT_LANES);
+#endif
+#if PYRT_LANES == 1
+    return a[PYRT_RAY_INDEX(w, 0) * stride];
+#else
+    realv x;
+    PYRT_FOR_LANES(l) x[l] = a[PYRT_RAY_INDEX(w, l) * stride];
+    return x;
+#endif
+}
+
+PYRT_FN pyrt_ray pyrt_load_rays(size_t w, ulong n_rays, __global const real *ray_o,
+                                uint o_stride, uint o_offset, __global const real *ray_d,
+                                uint d_stride, uint d_offset, __global const real *t_min_buf,
+                                uint tmin_stride, __global const real *t_max_buf,
+                                uint tmax_stride)
+{
+    pyrt_ray r;
+    r.o = pyrt_load_rows(w, n_rays, ray_o, o_stride, o_offset);
+    r.d = pyrt_load_rows(w, n_rays, ray_d, d_stride, d_offset);
+    r.t_min = pyrt_load_reals(w, n_rays, t_min_buf, tmin_stride);
+    r.t_max = pyrt_load_reals(w, n_rays, t_max_buf, tmax_stride);
+    return r;
+}
+
+/* Store lane values of one work-item: STORE runs for each lane l whose ray i exists. A
+ * work-item whose lanes all exist uses BLOCK instead (with PYRT_BLOCKS, see lanes.h). */
+#if PYRT_LANES == 1
+#define PYRT_STORE_LANES(w, STORE, BLOCK)                                                   \
+    {                                                                                       \
+        size_t i = (w);                                                                     \
+        if (i < n_rays) {                                                                   \
+            STORE                                                                           \
+        }                                                                                   \
+    }
+#define PYRT_AT(v) (v)
+#else
+#if PYRT_BLOCKS
+#define PYRT_TRY_BLOCK(w, BLOCK)                                                            \
+    if (((w) + 1) * PYRT_LANES <= n_rays) {                                                 \
+        size_t i0 = (w) * PYRT_LANES;                                                       \
+        BLOCK                                                                               \
+    } else
+#else
+#define PYRT_TRY_BLOCK(w, BLOCK)
+#endif
+#define PYRT_STORE_LANES(w, STORE, BLOCK)                                                   \
+    PYRT_TRY_BLOCK(w, BLOCK)                                                                \
+    {                                                                                       \
+        PYRT_FOR_LANES(l) {                                                                 \
+            size_t i = (w) * PYRT_LANES + l;                                                \
+            if (i < n_rays) {                                                               \
+                STORE                                                                       \
+            }                                                                               \
+        }                                                                                   \
+    }
+#define PYRT_AT(v) ((v)[l])
+#endif
+
+PYRT_FN __global const wide *pyrt_record(__global const wide *obj_r, int k)
+{
+    return obj_r + (size_t)k * PYRT_OBJ_REALS;
+}
+
+/* The crossings of object k (of any analytic type) along the lanes' rays. */
+PYRT_FN void pyrt_analytic_crossings(int type, pyrt_local_ray lr, __global const wide *prm,
+                                     int flags, pyrt_crossings *c)
+{
+    pyrt_crossings_clear(c);
     switch (type) {
-    case PYRT_SPHERE: sphere_crossings(o, d, prm, c); break;
-    case PYRT_PLANE: plane_crossings(o, d, prm, c); break;
-    case PYRT_BOX: box_crossings(o, d, prm, c); break;
-    case PYRT_CYLINDER: cylinder_crossings(o, d, prm, open, c); break;
-    case PYRT_CONE: cone_crossings(o, d, prm, open, c); break;
-    case PYRT_DISC: disc_crossings(o, d, prm, c); break;
+    case PYRT_SPHERE: sphere_crossings(lr, prm, flags, c); break;
+    case PYRT_PLANE: plane_crossings(lr, prm, flags, c); break;
+    case PYRT_BOX: box_crossings(lr, prm, flags, c); break;
+    case PYRT_CYLINDER: cylinder_crossings(lr, prm, flags, c); break;
+    case PYRT_CONE: cone_crossings(lr, prm, flags, c); break;
+    case PYRT_DISC: disc_crossings(lr, prm, flags, c); break;
     default: break;
     }
 }
 
-inline real3 pyrt_analytic_normal(int type, real3 p, int part, __global const real *prm)
+/* Object k's ray, in its frame: what every epilog starts from. */
+PYRT_FN pyrt_local_ray pyrt_object_ray(wvec3 ow, wvec3 dw, __global const wide *rec, int type,
+                                       int flags)
 {
-    switch (type) {
-    case PYRT_SPHERE: return sphere_normal(p, part, prm);
-    case PYRT_PLANE: return plane_normal(p, part, prm);
-    case PYRT_BOX: return box_normal(p, part, prm);
-    case PYRT_CYLINDER: return cylinder_normal(p, part, prm);
-    case PYRT_CONE: return cone_normal(p, part, prm);
-    default: return disc_normal(p, part, prm);
-    }
+    /* planes are met in world space (plane.cl) */
+    bool recentre = type != PYRT_PLANE && type != PYRT_MESH;
+    bool xf = (flags & PYRT_FLAG_TRANSFORM) != 0 && type != PYRT_PLANE;
+    return pyrt_local(ow, dw, pyrt_frame_uniform(rec), xf, PYRT_MASK(recentre));
 }
 
-inline real2 pyrt_analytic_uv(int type, real3 p, int part, __global const real *prm)
+/* World-space unit normal and uv of each lane's crossing, found again from the ray: object k
+ * (type `type`) at local t `tl` on `part`; for meshes `part` is the global triangle index and
+ * bary its (u, v). Lanes may hold different objects: their records are gathered, and only the
+ * types present in some lane are evaluated. */
+PYRT_FN vec3 pyrt_surface(wvec3 ow, wvec3 dw, idxv k, idxv type, idxv part, realv tl,
+                          vec2 bary, __global const wide *obj_r, __global const real *tri_r,
+                          vec2 *uv)
 {
-    switch (type) {
-    case PYRT_SPHERE: return sphere_uv(p, part, prm);
-    case PYRT_PLANE: return plane_uv(p, part, prm);
-    case PYRT_BOX: return box_uv(p, part, prm);
-    case PYRT_CYLINDER: return cylinder_uv(p, part, prm);
-    case PYRT_CONE: return cone_uv(p, part, prm);
-    default: return disc_uv(p, part, prm);
+    /* all lanes on one object (always so with one lane): plain loads instead of gathers */
+    int k_max = (int)pyrt_reduce_max(k), k_min = (int)pyrt_reduce_min(k);
+    int uniform = k_min == k_max ? k_max * PYRT_OBJ_REALS : -1;
+    idxv offset = k * PYRT_OBJ_REALS;
+    pyrt_frame f = uniform >= 0 ? pyrt_frame_uniform(obj_r + uniform)
+                                : pyrt_frame_gather(obj_r, offset);
+    maskv recentre = type != PYRT_PLANE && type != PYRT_MESH;
+    pyrt_local_ray lr = pyrt_local(ow, dw, f, true, recentre);
+    vec3 p = v3_madd(lr.o, tl, lr.d);
+    pyrt_lrec prm;
+    prm.base = obj_r + PYRT_PRM;
+    prm.offset = offset;
+    prm.uniform = uniform;
+    vec3 n = v3_zero();
+    vec2 st = v2((realv)R(0.0), (realv)R(0.0));
+#define PYRT_SURFACE_OF(TYPE, name)                                                        \
+    {                                                                                      \
+        maskv here = type == PYRT_##TYPE;                                                  \
+        if (pyrt_any(here)) {                                                              \
+            n = v3_select(here, name##_normal(p, part, prm), n);                           \
+            vec2 s = name##_uv(p, part, prm);                                              \
+            st = v2(here ? s.u : st.u, here ? s.v : st.v);                                 \
+        }                                                                                  \
     }
-}
-
-inline void pyrt_face(__global const real *verts, __global const int *faces, int f, real3 *a,
-                      real3 *b, real3 *c)
-{
-    int3 idx = vload3(f, faces);
-    *a = vload3(idx.x, verts);
-    *b = vload3(idx.y, verts);
-    *c = vload3(idx.z, verts);
-}
-
-/* World-space unit normal (and uv) of object k's part at parameter t along the ray. */
-inline real3 pyrt_surface(pyrt_ray r, int k, int part, real t, real2 bary,
-                          __global const int *obj_i, __global const real *obj_r,
-                          __global const real *verts, __global const int *faces, real2 *uv)
-{
-    int4 info = vload4(k, obj_i);
-    __global const real *rec = obj_r + (size_t)k * PYRT_OBJ_REALS;
-    real3 n;
-    if (info.x == PYRT_MESH) {
-        real3 a, b, c;
-        pyrt_face(verts, faces, part, &a, &b, &c);
-        n = triangle_normal(a, b, c);
-        *uv = bary;
-    } else {
-        real3 o, d;
-        pyrt_object_ray(info.y, rec, r, &o, &d);
-        real3 p = o + t * d;
-        __global const real *prm = rec + PYRT_XFORM_REALS;
-        n = pyrt_analytic_normal(info.x, p, part, prm);
-        *uv = pyrt_analytic_uv(info.x, p, part, prm);
+    PYRT_SURFACE_OF(SPHERE, sphere)
+    PYRT_SURFACE_OF(PLANE, plane)
+    PYRT_SURFACE_OF(BOX, box)
+    PYRT_SURFACE_OF(CYLINDER, cylinder)
+    PYRT_SURFACE_OF(CONE, cone)
+    PYRT_SURFACE_OF(DISC, disc)
+#undef PYRT_SURFACE_OF
+    maskv mesh = type == PYRT_MESH;
+    if (pyrt_any(mesh)) {
+        idxv vo = (mesh ? part : (idxv)0) * 9;
+        vec3 tn = triangle_normal(v3_gather(tri_r, vo), v3_gather(tri_r + 3, vo),
+                                  v3_gather(tri_r + 6, vo));
+        n = v3_select(mesh, tn, n);
+        st = v2(mesh ? bary.u : st.u, mesh ? bary.v : st.v);
     }
-    if (info.y & PYRT_FLAG_TRANSFORM)
-        n = pyrt_xform_normal_to_world(rec, n);
-    return normalize(n);
+    *uv = st;
+    return v3_normalize(pyrt_xform_normal_to_world(f, n));
 }
 
 /* ---- closest hit ------------------------------------------------------------------------ */
+typedef struct {
+    realv t;    /* world t; starts at t_max */
+    realv tl;   /* the same crossing's local t, for the surface */
+    idxv k;     /* object (= geometry id), −1 */
+    idxv type;
+    idxv part;  /* part, or the global triangle index */
+    vec2 bary;
+} pyrt_best;
+
+/* Keep the crossing where it is nearer. Objects are visited in id order and only a strictly
+ * nearer crossing replaces the best, so ties go to the lower geometry id. */
+PYRT_FN void pyrt_offer(pyrt_best *b, realv t, realv tl, int k, int type, idxv part,
+                        vec2 bary, realv t_min)
+{
+    maskv better = t > t_min && t < b->t;
+    b->t = better ? t : b->t;
+    b->tl = better ? tl : b->tl;
+    b->k = better ? (idxv)k : b->k;
+    b->type = better ? (idxv)type : b->type;
+    b->part = better ? part : b->part;
+    b->bary = v2(better ? bary.u : b->bary.u, better ? bary.v : b->bary.v);
+}
+
 /* Outputs: t (n) real, INFINITY on a miss; geom (n) int, −1; prim (n) int, −1; uv (n, 2) real;
  * normal (n, 3) real, world space, unit, outward (not flipped toward the ray); 0 on a miss. */
 __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global int *geom_out,
                                 __global int *prim_out, __global real *uv_out,
                                 __global real *normal_out)
 {
-    size_t i = get_global_id(0);
-    if (i >= n_rays)
-        return;
-    pyrt_ray r = PYRT_LOAD_RAY(i);
-    real best_t = INFINITY;
-    int best_k = -1, best_part = -1;
-    real2 best_bary = (real2)(R(0.0), R(0.0));
-    if (pyrt_ray_valid(r)) {
-        real limit = r.t_max;
-        for (int k = 0; k < n_obj; k++) {
-            int4 info = vload4(k, obj_i);
-            __global const real *rec = obj_r + (size_t)k * PYRT_OBJ_REALS;
-            real3 o, d;
-            pyrt_object_ray(info.y, rec, r, &o, &d);
-            if (info.x == PYRT_MESH) {
-                for (int f = info.z; f < info.z + info.w; f++) {
-                    real3 a, b, c;
-                    real t, u, v;
-                    pyrt_face(verts, faces, f, &a, &b, &c);
-                    if (triangle_intersect(o, d, a, b, c, &t, &u, &v) &&
-                        pyrt_t_in_window(t, r.t_min, limit)) {
-                        limit = t;
-                        best_k = k;
-                        best_part = f;
-                        best_bary = (real2)(u, v);
-                    }
-                }
-            } else {
-                pyrt_crossings c;
-                pyrt_crossings_clear(&c);
-                pyrt_analytic_crossings(info.x, info.y, o, d, rec + PYRT_XFORM_REALS, &c);
-                for (int j = 0; j < c.n; j++) {
-                    if (pyrt_t_in_window(c.t[j], r.t_min, limit)) {
-                        limit = c.t[j];
-                        best_k = k;
-                        best_part = c.part[j];
-                    }
-                }
+    size_t w = get_global_id(0);
+    pyrt_ray r = PYRT_LOAD_RAYS(w);
+    wvec3 ow = w3_of(r.o), dw = w3_of(r.d);
+    pyrt_best best;
+    best.t = r.t_max;
+    best.tl = (realv)R(0.0);
+    best.k = best.type = best.part = (idxv)(-1);
+    best.bary = v2((realv)R(0.0), (realv)R(0.0));
+    vec2 none = best.bary;
+    for (int k = 0; k < n_obj; k++) {
+        int type = obj_i[4 * k], flags = obj_i[4 * k + 1];
+        __global const wide *rec = pyrt_record(obj_r, k);
+        pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags);
+        if (type == PYRT_MESH) {
+            int first = obj_i[4 * k + 2], count = obj_i[4 * k + 3];
+            for (int f = first; f < first + count; f++) {
+                __global const real *v = tri_r + (size_t)f * 9;
+                realv u, vv;
+                realv t = triangle_intersect(lr.o, lr.d, v3_uniform(v), v3_uniform(v + 3),
+                                             v3_uniform(v + 6), &u, &vv);
+                pyrt_offer(&best, t, t, k, PYRT_MESH, (idxv)f, v2(u, vv), r.t_min);
             }
+            continue;
         }
-        if (best_k >= 0)
-            best_t = limit;
+        pyrt_crossings c;
+        pyrt_analytic_crossings(type, lr, rec + PYRT_PRM, flags, &c);
+        pyrt_offer(&best, pyrt_world_t(lr, c.t0), c.t0, k, type, c.p0, none, r.t_min);
+        pyrt_offer(&best, pyrt_world_t(lr, c.t1), c.t1, k, type, c.p1, none, r.t_min);
+        pyrt_offer(&best, pyrt_world_t(lr, c.t2), c.t2, k, type, c.p2, none, r.t_min);
+        pyrt_offer(&best, pyrt_world_t(lr, c.t3), c.t3, k, type, c.p3, none, r.t_min);
     }
-    real2 uv = (real2)(R(0.0), R(0.0));
-    real3 n = (real3)(R(0.0), R(0.0), R(0.0));
-    int prim = best_part;
-    if (best_k >= 0) {
-        n = pyrt_surface(r, best_k, best_part, best_t, best_bary, obj_i, obj_r, verts, faces, &uv);
-        if (vload4(best_k, obj_i).x == PYRT_MESH)
-            prim = best_part - vload4(best_k, obj_i).z;
-    }
-    t_out[i] = best_t;
-    geom_out[i] = best_k;
-    prim_out[i] = prim;
-    vstore2(uv, i, uv_out);
-    vstore3(n, i, normal_out);
+    maskv hit = best.k >= 0 && pyrt_ray_valid(r);
+    /* lanes that missed take a lane that hit's object, so that the surface stage sees one
+     * object whenever all hits are on one */
+    idxv k_safe = hit ? best.k : (idxv)pyrt_reduce_max(hit ? best.k : (idxv)0);
+    vec2 uv;
+    vec3 n = pyrt_surface(ow, dw, k_safe, hit ? best.type : (idxv)(-1), best.part, best.tl,
+                          best.bary, obj_r, tri_r, &uv);
+    /* a mesh's primitive id is the face index within the mesh */
+    idxv first = pyrt_gather_int(obj_i + 2, k_safe * 4);
+    idxv prim = best.type == PYRT_MESH ? best.part - first : best.part;
+    realv t_hit = hit ? best.t : (realv)INFINITY;
+    idxv geom = hit ? best.k : (idxv)(-1);
+    prim = hit ? prim : (idxv)(-1);
+    realv zero = (realv)R(0.0);
+    realv u = hit ? uv.u : zero, v = hit ? uv.v : zero;
+    n = v3_select(hit, n, v3_zero());
+    PYRT_STORE_LANES(w, {
+        t_out[i] = PYRT_AT(t_hit);
+        geom_out[i] = (int)PYRT_AT(geom);
+        prim_out[i] = (int)PYRT_AT(prim);
+        uv_out[2 * i] = PYRT_AT(u);
+        uv_out[2 * i + 1] = PYRT_AT(v);
+        normal_out[3 * i] = PYRT_AT(n.x);
+        normal_out[3 * i + 1] = PYRT_AT(n.y);
+        normal_out[3 * i + 2] = PYRT_AT(n.z);
+    }, {
+        pyrt_store_block(t_hit, t_out + i0);
+        pyrt_store_int_block(geom, geom_out + i0);
+        pyrt_store_int_block(prim, prim_out + i0);
+        pyrt_store2_block(u, v, uv_out + 2 * i0);
+        pyrt_store3_block(n, normal_out + 3 * i0);
+    })
 }
 
-/* ---- any hit -------------------------------------------------------------------------- */
-/* Output: occluded (n) uchar, 1 when any crossing lies in the window (the loop stops there). */
+/* ---- any hit and count ------------------------------------------------------------------ */
+PYRT_FN idxv pyrt_in_window(realv t, realv t_min, realv t_max)
+{
+    return pyrt_t_in_window(t, t_min, t_max) ? (idxv)1 : (idxv)0;
+}
+
+/* The crossings of every object in each lane's window, counted; with stop, the loop ends
+ * once every lane has one (any hit). */
+PYRT_FN idxv pyrt_tally(pyrt_ray r, __global const int *obj_i, __global const wide *obj_r,
+                        int n_obj, __global const real *tri_r, bool stop)
+{
+    wvec3 ow = w3_of(r.o), dw = w3_of(r.d);
+    idxv count = (idxv)0;
+    maskv valid = pyrt_ray_valid(r);
+    for (int k = 0; k < n_obj; k++) {
+        if (stop && !pyrt_any(valid && count == 0))
+            break;
+        int type = obj_i[4 * k], flags = obj_i[4 * k + 1];
+        __global const wide *rec = pyrt_record(obj_r, k);
+        pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags);
+        if (type == PYRT_MESH) {
+            int first = obj_i[4 * k + 2], n_faces = obj_i[4 * k + 3];
+            for (int f = first; f < first + n_faces; f++) {
+                if (stop && !pyrt_any(valid && count == 0))
+                    break;
+                __global const real *v = tri_r + (size_t)f * 9;
+                realv u, vv;
+                realv t = triangle_intersect(lr.o, lr.d, v3_uniform(v), v3_uniform(v + 3),
+                                             v3_uniform(v + 6), &u, &vv);
+                count += pyrt_in_window(t, r.t_min, r.t_max);
+            }
+            continue;
+        }
+        pyrt_crossings c;
+        pyrt_analytic_crossings(type, lr, rec + PYRT_PRM, flags, &c);
+        count += pyrt_in_window(pyrt_world_t(lr, c.t0), r.t_min, r.t_max) +
+                 pyrt_in_window(pyrt_world_t(lr, c.t1), r.t_min, r.t_max) +
+                 pyrt_in_window(pyrt_world_t(lr, c.t2), r.t_min, r.t_max) +
+                 pyrt_in_window(pyrt_world_t(lr, c.t3), r.t_min, r.t_max);
+    }
+    return valid ? count : (idxv)0;
+}
+
+/* Output: occluded (n) uchar, 1 when any crossing lies in the window. */
 __kernel void scene_any_hit(PYRT_SCENE_ARGS, __global uchar *occluded_out)
 {
-    size_t i = get_global_id(0);
-    if (i >= n_rays)
-        return;
-    pyrt_ray r = PYRT_LOAD_RAY(i);
-    uchar hit = 0;
-    if (pyrt_ray_valid(r)) {
-        for (int k = 0; k < n_obj && !hit; k++) {
-            int4 info = vload4(k, obj_i);
-            __global const real *rec = obj_r + (size_t)k * PYRT_OBJ_REALS;
-            real3 o, d;
-            pyrt_object_ray(info.y, rec, r, &o, &d);
-            if (info.x == PYRT_MESH) {
-                for (int f = info.z; f < info.z + info.w && !hit; f++) {
-                    real3 a, b, c;
-                    real t, u, v;
-                    pyrt_face(verts, faces, f, &a, &b, &c);
-                    hit = triangle_intersect(o, d, a, b, c, &t, &u, &v) &&
-                          pyrt_t_in_window(t, r.t_min, r.t_max);
-                }
-            } else {
-                pyrt_crossings c;
-                pyrt_crossings_clear(&c);
-                pyrt_analytic_crossings(info.x, info.y, o, d, rec + PYRT_XFORM_REALS, &c);
-                for (int j = 0; j < c.n && !hit; j++)
-                    hit = pyrt_t_in_window(c.t[j], r.t_min, r.t_max);
-            }
-        }
-    }
-    occluded_out[i] = hit;
-}
-
-/* ---- all crossings: count, then list ---------------------------------------------------- */
-/* With write = false only the count is produced; with write = true the crossings go to the
- * CSR slots starting at offsets[i] (from a scan of the counts), sorted by t. */
-inline int pyrt_all_crossings(pyrt_ray r, __global const int *obj_i, __global const real *obj_r,
-                              int n_obj, __global const real *verts, __global const int *faces,
-                              bool write, long first, __global real *t_out,
-                              __global int *geom_out, __global int *prim_out,
-                              __global real *normal_out)
-{
-    int count = 0;
-    if (!pyrt_ray_valid(r))
-        return 0;
-    for (int k = 0; k < n_obj; k++) {
-        int4 info = vload4(k, obj_i);
-        __global const real *rec = obj_r + (size_t)k * PYRT_OBJ_REALS;
-        real3 o, d;
-        pyrt_object_ray(info.y, rec, r, &o, &d);
-        if (info.x == PYRT_MESH) {
-            for (int f = info.z; f < info.z + info.w; f++) {
-                real3 a, b, c;
-                real t, u, v;
-                pyrt_face(verts, faces, f, &a, &b, &c);
-                if (triangle_intersect(o, d, a, b, c, &t, &u, &v) &&
-                    pyrt_t_in_window(t, r.t_min, r.t_max)) {
-                    if (write) {
-                        long s = first + count;
-                        real2 uv;
-                        real3 n = pyrt_surface(r, k, f, t, (real2)(u, v), obj_i, obj_r, verts,
-                                               faces, &uv);
-                        t_out[s] = t;
-                        geom_out[s] = k;
-                        prim_out[s] = f - info.z;
-                        vstore3(n, s, normal_out);
-                    }
-                    count++;
-                }
-            }
-        } else {
-            pyrt_crossings c;
-            pyrt_crossings_clear(&c);
-            pyrt_analytic_crossings(info.x, info.y, o, d, rec + PYRT_XFORM_REALS, &c);
-            for (int j = 0; j < c.n; j++) {
-                if (pyrt_t_in_window(c.t[j], r.t_min, r.t_max)) {
-                    if (write) {
-                        long s = first + count;
-                        real2 uv;
-                        real3 n = pyrt_surface(r, k, c.part[j], c.t[j], (real2)(R(0.0), R(0.0)),
-                                               obj_i, obj_r, verts, faces, &uv);
-                        t_out[s] = c.t[j];
-                        geom_out[s] = k;
-                        prim_out[s] = c.part[j];
-                        vstore3(n, s, normal_out);
-                    }
-                    count++;
-                }
-            }
-        }
-    }
-    if (write) {
-        /* insertion sort of this ray's slots by (t, geometry, part): deterministic order */
-        for (long a = first + 1; a < first + count; a++) {
-            real t = t_out[a];
-            int g = geom_out[a], p = prim_out[a];
-            real3 n = vload3(a, normal_out);
-            long b = a - 1;
-            while (b >= first && (t_out[b] > t || (t_out[b] == t && (geom_out[b] > g ||
-                                                   (geom_out[b] == g && prim_out[b] > p))))) {
-                t_out[b + 1] = t_out[b];
-                geom_out[b + 1] = geom_out[b];
-                prim_out[b + 1] = prim_out[b];
-                vstore3(vload3(b, normal_out), b + 1, normal_out);
-                b--;
-            }
-            t_out[b + 1] = t;
-            geom_out[b + 1] = g;
-            prim_out[b + 1] = p;
-            vstore3(n, b + 1, normal_out);
-        }
-    }
-    return count;
+    size_t w = get_global_id(0);
+    idxv count = pyrt_tally(PYRT_LOAD_RAYS(w), obj_i, obj_r, n_obj, tri_r, true);
+    PYRT_STORE_LANES(w, { occluded_out[i] = PYRT_AT(count) > 0 ? 1 : 0; },
+                     { pyrt_store_uchar_block(count > 0 ? (idxv)1 : (idxv)0, occluded_out + i0); })
 }
 
 /* Output: count (n) int, the crossings in the window. */
 __kernel void scene_count(PYRT_SCENE_ARGS, __global int *count_out)
 {
-    size_t i = get_global_id(0);
-    if (i >= n_rays)
-        return;
-    count_out[i] = pyrt_all_crossings(PYRT_LOAD_RAY(i), obj_i, obj_r, n_obj, verts, faces, false,
-                                      0, 0, 0, 0, 0);
+    size_t w = get_global_id(0);
+    idxv count = pyrt_tally(PYRT_LOAD_RAYS(w), obj_i, obj_r, n_obj, tri_r, false);
+    PYRT_STORE_LANES(w, { count_out[i] = (int)PYRT_AT(count); },
+                     { pyrt_store_int_block(count, count_out + i0); })
 }
 
-/* Outputs at offsets[i] .. offsets[i] + count − 1: t, geometry id, part, world normal. */
+/* ---- the list of crossings (built with PYRT_LANES = 1) ---------------------------------- */
+/* Ray i's crossings go to the CSR slots from offsets[i] (a scan of scene_count), sorted by
+ * (t, geometry id, part): a deterministic order. */
+#if PYRT_LANES == 1
+PYRT_FN void pyrt_list_put(long s, real t, int gid, int part, vec3 n, __global real *t_out,
+                           __global int *geom_out, __global int *prim_out,
+                           __global real *normal_out)
+{
+    t_out[s] = t;
+    geom_out[s] = gid;
+    prim_out[s] = part;
+    normal_out[3 * s] = n.x;
+    normal_out[3 * s + 1] = n.y;
+    normal_out[3 * s + 2] = n.z;
+}
+
 __kernel void scene_list(PYRT_SCENE_ARGS, __global const long *offsets, __global real *t_out,
                          __global int *geom_out, __global int *prim_out,
                          __global real *normal_out)
@@ -344,6 +413,59 @@ __kernel void scene_list(PYRT_SCENE_ARGS, __global const long *offsets, __global
     size_t i = get_global_id(0);
     if (i >= n_rays)
         return;
-    pyrt_all_crossings(PYRT_LOAD_RAY(i), obj_i, obj_r, n_obj, verts, faces, true, offsets[i],
-                       t_out, geom_out, prim_out, normal_out);
+    pyrt_ray r = PYRT_LOAD_RAYS(i);
+    if (!pyrt_ray_valid(r))
+        return;
+    wvec3 ow = w3_of(r.o), dw = w3_of(r.d);
+    long first = offsets[i], count = 0;
+    vec2 uv, none = v2(R(0.0), R(0.0));
+    for (int k = 0; k < n_obj; k++) {
+        int type = obj_i[4 * k], flags = obj_i[4 * k + 1];
+        __global const wide *rec = pyrt_record(obj_r, k);
+        pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags);
+        if (type == PYRT_MESH) {
+            int f0 = obj_i[4 * k + 2], n_faces = obj_i[4 * k + 3];
+            for (int f = f0; f < f0 + n_faces; f++) {
+                __global const real *v = tri_r + (size_t)f * 9;
+                real u, vv;
+                real t = triangle_intersect(lr.o, lr.d, v3_uniform(v), v3_uniform(v + 3),
+                                            v3_uniform(v + 6), &u, &vv);
+                if (pyrt_t_in_window(t, r.t_min, r.t_max)) {
+                    vec3 n = pyrt_surface(ow, dw, k, PYRT_MESH, f, t, v2(u, vv), obj_r, tri_r,
+                                          &uv);
+                    pyrt_list_put(first + count++, t, k, f - f0, n, t_out, geom_out, prim_out,
+                                  normal_out);
+                }
+            }
+            continue;
+        }
+        pyrt_crossings c;
+        pyrt_analytic_crossings(type, lr, rec + PYRT_PRM, flags, &c);
+        for (int j = 0; j < PYRT_MAX_CROSSINGS; j++) {
+            real tl = pyrt_slot_t(&c, j);
+            int part = (int)pyrt_slot_part(&c, j);
+            real t = pyrt_world_t(lr, tl);
+            if (pyrt_t_in_window(t, r.t_min, r.t_max)) {
+                vec3 n = pyrt_surface(ow, dw, k, type, part, tl, none, obj_r, tri_r, &uv);
+                pyrt_list_put(first + count++, t, k, part, n, t_out, geom_out, prim_out,
+                              normal_out);
+            }
+        }
+    }
+    /* insertion sort of this ray's slots by (t, geometry, part) */
+    for (long a = first + 1; a < first + count; a++) {
+        real t = t_out[a];
+        int g = geom_out[a], p = prim_out[a];
+        vec3 n = v3(normal_out[3 * a], normal_out[3 * a + 1], normal_out[3 * a + 2]);
+        long b = a - 1;
+        while (b >= first && (t_out[b] > t || (t_out[b] == t && (geom_out[b] > g ||
+                                               (geom_out[b] == g && prim_out[b] > p))))) {
+            vec3 nb = v3(normal_out[3 * b], normal_out[3 * b + 1], normal_out[3 * b + 2]);
+            pyrt_list_put(b + 1, t_out[b], geom_out[b], prim_out[b], nb, t_out, geom_out,
+                          prim_out, normal_out);
+            b--;
+        }
+        pyrt_list_put(b + 1, t, g, p, n, t_out, geom_out, prim_out, normal_out);
+    }
 }
+#endif

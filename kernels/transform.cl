@@ -14,7 +14,7 @@
  * Buffers: values_in and values_out are (n, 3) real, packed; m is 16 real.
  * A non-finite input gives a non-finite output (no special casing: this is plain algebra).
  */
-#include "common/vec.h"
+#include "common/real.h"
 
 #define PYRT_TRANSFORM_POINT 0
 #define PYRT_TRANSFORM_VECTOR 1
@@ -28,13 +28,22 @@ __kernel void transform_apply(__global const real *values_in, /* (n, 3) */
     size_t i = get_global_id(0);
     if (i >= n)
         return;
-    real3 v = pyrt_load3(i, values_in);
-    real3 r = pyrt_mul3x3(m, v);
+    real x = values_in[3 * i], y = values_in[3 * i + 1], z = values_in[3 * i + 2];
+    real rx = m[0] * x + m[1] * y + m[2] * z;
+    real ry = m[4] * x + m[5] * y + m[6] * z;
+    real rz = m[8] * x + m[9] * y + m[10] * z;
     if (kind == PYRT_TRANSFORM_POINT) {
-        r += pyrt_translation(m);
-        real w = m[12] * v.x + m[13] * v.y + m[14] * v.z + m[15];
-        if (w != R(1.0))
-            r /= w;
+        rx += m[3];
+        ry += m[7];
+        rz += m[11];
+        real w = m[12] * x + m[13] * y + m[14] * z + m[15];
+        if (w != R(1.0)) {
+            rx /= w;
+            ry /= w;
+            rz /= w;
+        }
     }
-    pyrt_store3(r, i, values_out);
+    values_out[3 * i] = rx;
+    values_out[3 * i + 1] = ry;
+    values_out[3 * i + 2] = rz;
 }

@@ -6,8 +6,8 @@
  * way, and the 2-D edge functions U, V, W of the sheared vertices decide the hit. A shared
  * edge is computed from the same two vertices in both triangles, so its edge function has
  * exactly opposite signs there: rays through shared edges and vertices of a closed mesh never
- * slip through. An edge function that rounds to exactly 0 is recomputed in double where the
- * device has fp64 (the paper's fallback). ERRATA 5.2.7: t = ((A − O)·n)/(n·D) in the notes'
+ * slip through. In the float32 build the edge functions are taken in double where the device
+ * has fp64 (the paper's fallback, always). ERRATA 5.2.7: t = ((A − O)·n)/(n·D) in the notes'
  * terms; here t = (U·Az + V·Bz + W·Cz) / (U + V + W).
  * Orientation (used everywhere): the geometric normal is (B − A) × (C − A), the ordinary cross
  * product, as trimesh's face normals. POV-Ray's is the opposite; its shading flips it toward
@@ -16,52 +16,51 @@
  */
 #include "common/hit.h"
 
-inline void triangle_axes(real3 d, int *kx, int *ky, int *kz)
+/* The axis of d's largest component (kz) and the two others, ordered to keep the winding. */
+PYRT_FN void triangle_axes(vec3 d, idxv *kx, idxv *ky, idxv *kz)
 {
-    real3 ad = fabs(d);
-    *kz = ad.x >= ad.y && ad.x >= ad.z ? 0 : (ad.y >= ad.z ? 1 : 2);
-    *kx = (*kz + 1) % 3;
-    *ky = (*kx + 1) % 3;
-    if (pyrt_comp(d, *kz) < R(0.0)) {  /* keep the winding */
-        int tmp = *kx;
-        *kx = *ky;
-        *ky = tmp;
-    }
+    realv ax = pyrt_fabs(d.x), ay = pyrt_fabs(d.y), az = pyrt_fabs(d.z);
+    idxv z = ax >= ay && ax >= az ? (idxv)0 : (ay >= az ? (idxv)1 : (idxv)2);
+    idxv x = z == 2 ? (idxv)0 : z + 1;
+    idxv y = x == 2 ? (idxv)0 : x + 1;
+    maskv swap = v3_comp(d, z) < R(0.0);
+    *kz = z;
+    *kx = swap ? y : x;
+    *ky = swap ? x : y;
 }
 
-/* One ray against one triangle: true with t, u, v when it crosses (whatever the window). */
-inline bool triangle_intersect(real3 o, real3 d, real3 a, real3 b, real3 c, real *t_out,
-                               real *u_out, real *v_out)
+/* One ray against one triangle: t (NaN when it does not cross, whatever the window), and the
+ * barycentric u, v. */
+PYRT_FN realv triangle_intersect(vec3 o, vec3 d, vec3 a, vec3 b, vec3 c, realv *u_out,
+                                 realv *v_out)
 {
-    int kx, ky, kz;
+    idxv kx, ky, kz;
     triangle_axes(d, &kx, &ky, &kz);
-    real dz = pyrt_comp(d, kz);
-    real sx = pyrt_comp(d, kx) / dz, sy = pyrt_comp(d, ky) / dz, sz = R(1.0) / dz;
-    real3 pa = a - o, pb = b - o, pc = c - o;
-    real az = pyrt_comp(pa, kz), bz = pyrt_comp(pb, kz), cz = pyrt_comp(pc, kz);
-    real ax = pyrt_comp(pa, kx) - sx * az, ay = pyrt_comp(pa, ky) - sy * az;
-    real bx = pyrt_comp(pb, kx) - sx * bz, by = pyrt_comp(pb, ky) - sy * bz;
-    real cx = pyrt_comp(pc, kx) - sx * cz, cy = pyrt_comp(pc, ky) - sy * cz;
-    real u = cx * by - cy * bx;
-    real v = ax * cy - ay * cx;
-    real w = bx * ay - by * ax;
-#if PYRT_HAS_FP64 && !PYRT_REAL_DOUBLE
-    if (u == R(0.0) || v == R(0.0) || w == R(0.0)) {
-        u = (real)((wide)cx * (wide)by - (wide)cy * (wide)bx);
-        v = (real)((wide)ax * (wide)cy - (wide)ay * (wide)cx);
-        w = (real)((wide)bx * (wide)ay - (wide)by * (wide)ax);
-    }
+    realv dz = v3_comp(d, kz);
+    realv sx = v3_comp(d, kx) / dz, sy = v3_comp(d, ky) / dz, sz = R(1.0) / dz;
+    vec3 pa = v3_sub(a, o), pb = v3_sub(b, o), pc = v3_sub(c, o);
+    realv az = v3_comp(pa, kz), bz = v3_comp(pb, kz), cz = v3_comp(pc, kz);
+    realv ax = v3_comp(pa, kx) - sx * az, ay = v3_comp(pa, ky) - sy * az;
+    realv bx = v3_comp(pb, kx) - sx * bz, by = v3_comp(pb, ky) - sy * bz;
+    realv cx = v3_comp(pc, kx) - sx * cz, cy = v3_comp(pc, ky) - sy * cz;
+#if PYRT_WIDE_IS_WIDER
+    /* the paper's double-precision fallback, taken always: the products are exact in double,
+     * so an edge function is 0 only when it truly is, and its sign is right */
+    realv u = pyrt_narrow(pyrt_widen(cx) * pyrt_widen(by) - pyrt_widen(cy) * pyrt_widen(bx));
+    realv v = pyrt_narrow(pyrt_widen(ax) * pyrt_widen(cy) - pyrt_widen(ay) * pyrt_widen(cx));
+    realv w = pyrt_narrow(pyrt_widen(bx) * pyrt_widen(ay) - pyrt_widen(by) * pyrt_widen(ax));
+#else
+    realv u = cx * by - cy * bx;
+    realv v = ax * cy - ay * cx;
+    realv w = bx * ay - by * ax;
 #endif
-    if ((u < R(0.0) || v < R(0.0) || w < R(0.0)) && (u > R(0.0) || v > R(0.0) || w > R(0.0)))
-        return false;
-    real det = u + v + w;
-    if (det == R(0.0))
-        return false;
-    real t = (u * (sz * az) + v * (sz * bz) + w * (sz * cz)) / det;
-    *t_out = t;
+    maskv outside = (u < R(0.0) || v < R(0.0) || w < R(0.0)) &&
+                    (u > R(0.0) || v > R(0.0) || w > R(0.0));
+    realv det = u + v + w;
+    realv t = (u * (sz * az) + v * (sz * bz) + w * (sz * cz)) / det;
     *u_out = v / det;
     *v_out = w / det;
-    return isfinite(t);
+    return !outside && det != R(0.0) && pyrt_isfinite(t) ? t : (realv)NAN;
 }
 
-inline real3 triangle_normal(real3 a, real3 b, real3 c) { return cross(b - a, c - a); }
+PYRT_FN vec3 triangle_normal(vec3 a, vec3 b, vec3 c) { return v3_cross(v3_sub(b, a), v3_sub(c, a)); }

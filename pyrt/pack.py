@@ -1,4 +1,8 @@
-"""The one module that knows the scene kernels' buffer layouts (see kernels/scene.cl)."""
+"""The one module that knows the scene kernels' buffer layouts (see kernels/scene.cl).
+
+Object k of the scene is record k: its object-from-world transform (identity when there is
+none), a reference point and the shape's parameters relative to it.
+"""
 
 from __future__ import annotations
 
@@ -8,71 +12,84 @@ import numpy as np
 
 from .geometry import Geometry
 
-TYPE_IDS = {"sphere": 0, "plane": 1, "box": 2, "cylinder": 3, "cone": 4, "disc": 5,
-            "triangle": 6, "mesh": 6}
+TYPE_IDS = {"sphere": 0, "plane": 1, "box": 2, "cylinder": 3, "cone": 4, "disc": 5, "mesh": 6}
 FLAG_TRANSFORM, FLAG_OPEN = 1, 2
-OBJ_REALS, XFORM_REALS = 28, 12
+OBJ_REALS, PRM = 28, 15
 # POV-Ray turns a cone with |rB − rC| < 1e-10 into a cylinder (Compute_Cone_Data)
 CONE_AS_CYLINDER = 1e-10
+_IDENTITY = np.eye(4)[:3].reshape(12)
 
 
 @dataclass
 class PackedScene:
-    obj_i: np.ndarray   # (M, 4) int32: type, flags, first face, face count
-    obj_r: np.ndarray   # (M, 28) real: object_from_world 3x4, then parameters
-    verts: np.ndarray   # (V, 3) real (at least one row: OpenCL has no empty buffers)
-    faces: np.ndarray   # (F, 3) int32 (likewise)
+    obj_i: np.ndarray   # (M, 4) int32: type, flags, first triangle, triangle count
+    obj_r: np.ndarray   # (M, 28) wide: object_from_world 3x4, reference point, parameters
+    tri_r: np.ndarray   # (F, 9) real: a, b, c (at least one row: OpenCL has no empty buffers)
 
 
-def _params(obj: Geometry) -> tuple[int, list[float], bool]:
+def _record(obj: Geometry) -> tuple[int, np.ndarray, list[float], bool]:
+    """(type id, reference point, parameters relative to it, open)."""
     p = obj.params
     kind = obj.kind
     if kind == "sphere":
-        return TYPE_IDS[kind], [*p["center"], p["radius"]], False
+        return TYPE_IDS[kind], p["center"], [p["radius"]], False
     if kind == "plane":
-        return TYPE_IDS[kind], [*p["normal"], p["distance"]], False
+        return TYPE_IDS[kind], np.zeros(3), [*p["normal"], p["distance"]], False
     if kind == "box":
-        return TYPE_IDS[kind], [*p["lo"], *p["hi"]], False
+        lo, hi = p["lo"], p["hi"]
+        return TYPE_IDS[kind], (lo + hi) / 2, [*((hi - lo) / 2)], False
     if kind in ("cylinder", "cone"):
         axis = p["cap"] - p["base"]
         height = float(np.linalg.norm(axis))
         va = axis / height
+        centre = (p["base"] + p["cap"]) / 2
         if kind == "cylinder":
-            return TYPE_IDS[kind], [*p["base"], *va, height, p["radius"]], p["open"]
+            return TYPE_IDS[kind], centre, [*va, height / 2, p["radius"]], p["open"]
         rb, rc = p["base_radius"], p["cap_radius"]
         if abs(rb - rc) < CONE_AS_CYLINDER:
-            return TYPE_IDS["cylinder"], [*p["base"], *va, height, rb], p["open"]
-        return TYPE_IDS[kind], [*p["base"], *va, height, rb, rc], p["open"]
+            return TYPE_IDS["cylinder"], centre, [*va, height / 2, rb], p["open"]
+        return TYPE_IDS[kind], centre, [*va, height / 2, rb, rc], p["open"]
     if kind == "disc":
-        return TYPE_IDS[kind], [*p["center"], *p["normal"], p["radius"], p["hole_radius"]], False
+        return (TYPE_IDS[kind], p["center"], [*p["normal"], p["radius"], p["hole_radius"]],
+                False)
     raise AssertionError(kind)
 
 
-def pack(objects: tuple[Geometry, ...], dtype) -> PackedScene:
+def _world_plane(prm: list[float], object_from_world: np.ndarray) -> list[float]:
+    """The plane n·p = d of object space as the world-space plane n'·p = d' that it is:
+    n' = Aᵀn, d' = d − n·t for object_from_world = [A | t]. The kernel intersects that one
+    with the world ray, so no rounding of a transformed origin enters t (scene.cl)."""
+    n, d = np.asarray(prm[:3]), prm[3]
+    a, t = object_from_world[:, :3], object_from_world[:, 3]
+    return [*(a.T @ n), d - float(n @ t)]
+
+
+def pack(objects: tuple[Geometry, ...], dtype, record_dtype) -> PackedScene:
     m = len(objects)
-    obj_i = np.zeros((max(m, 1), 4), dtype=np.int32)
-    obj_r = np.zeros((max(m, 1), OBJ_REALS), dtype=np.float64)
-    verts, faces = [np.zeros((0, 3))], [np.zeros((0, 3), dtype=np.int64)]
-    n_verts = n_faces = 0
+    obj_i = np.zeros((max(m, 1), 4), np.int32)
+    obj_r = np.zeros((max(m, 1), OBJ_REALS))
+    obj_r[:, :12] = _IDENTITY
+    triangles = [np.zeros((0, 9))]
+    n_tri = 0
     for k, obj in enumerate(objects):
         flags = 0
         if obj.transform is not None:
             flags |= FLAG_TRANSFORM
-            obj_r[k, :XFORM_REALS] = np.linalg.inv(obj.transform)[:3, :].reshape(12)
+            obj_r[k, :12] = np.linalg.inv(obj.transform)[:3, :].reshape(12)
         if obj.kind in ("triangle", "mesh"):
             v, f = obj.params["vertices"], obj.params["faces"]
-            obj_i[k] = [TYPE_IDS[obj.kind], flags, n_faces, len(f)]
-            verts.append(v)
-            faces.append(f.astype(np.int64) + n_verts)
-            n_verts += len(v)
-            n_faces += len(f)
+            obj_i[k] = [TYPE_IDS["mesh"], flags, n_tri, len(f)]
+            triangles.append(v[f].reshape(-1, 9))
+            n_tri += len(f)
             continue
-        type_id, prm, is_open = _params(obj)
+        type_id, ref, prm, is_open = _record(obj)
+        if obj.kind == "plane":
+            prm = prm + _world_plane(prm, obj_r[k, :12].reshape(3, 4))
         if is_open:
             flags |= FLAG_OPEN
-        obj_i[k, :2] = [type_id, flags]
-        obj_r[k, XFORM_REALS:XFORM_REALS + len(prm)] = prm
-    v = np.concatenate(verts) if n_verts else np.zeros((1, 3))
-    f = np.concatenate(faces) if n_faces else np.zeros((1, 3), dtype=np.int64)
-    return PackedScene(obj_i, np.ascontiguousarray(obj_r, dtype=dtype),
-                       np.ascontiguousarray(v, dtype=dtype), np.ascontiguousarray(f, np.int32))
+        obj_i[k] = [type_id, flags, 0, 0]
+        obj_r[k, 12:15] = ref
+        obj_r[k, PRM:PRM + len(prm)] = prm
+    tri_r = np.concatenate(triangles) if n_tri else np.zeros((1, 9))
+    return PackedScene(obj_i, np.ascontiguousarray(obj_r, dtype=record_dtype),
+                       np.ascontiguousarray(tri_r, dtype=dtype))

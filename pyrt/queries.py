@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import buffers
-from .device import ComputeDevice, get_device
+from .device import POCL_PLATFORM_NAME, ComputeDevice, get_device
 from .hits import Hits, Intersections
 from .pack import PackedScene, pack
 from .precision import resolve_dtype
@@ -18,6 +18,16 @@ from .rays import RayBatch, ray_batch
 
 LOCAL_SIZE = 64
 DEFAULT_CHUNK = 1 << 22
+
+
+def lanes(cd: ComputeDevice, dt: np.dtype) -> int:
+    """Rays per work-item (kernels/common/real.h): a SIMD register's worth on PoCL's CPU
+    driver, whose vectoriser cannot otherwise spread this code over SIMD lanes; one on GPUs."""
+    if not (cd.is_cpu and POCL_PLATFORM_NAME in cd.device.platform.name):
+        return 1
+    width = (cd.device.preferred_vector_width_double if dt == np.float64
+             else cd.device.preferred_vector_width_float)
+    return width if width in (2, 4, 8, 16) else 1
 
 
 def _chunk_size(cd: ComputeDevice, chunk_size) -> int:
@@ -42,17 +52,29 @@ class _Launch:
             return
         self.cd = get_device(device)
         self.chunk = _chunk_size(self.cd, chunk_size)
-        options = ("-D", f"PYRT_HAS_FP64={int(self.cd.has_fp64)}")
-        self.program = get_program(self.cd, "scene", precision, options)
-        key = (scene.version, self.dt.str)
+        # object records are kept in the kernels' `wide` type (kernels/common/math.h)
+        rec_dt = np.dtype(np.float64 if self.dt == np.float64 or self.cd.has_fp64
+                          else np.float32)
+        key = (scene.version, self.dt.str, rec_dt.str)
         packed: PackedScene | None = scene._packed.get(key)
         if packed is None:
-            packed = pack(scene.objects, self.dt)
+            packed = pack(scene.objects, self.dt, rec_dt)
             scene._packed[key] = packed
         self.packed = packed
         self.n_obj = len(scene)
+        self.lanes = lanes(self.cd, self.dt)
+        self.programs = {}
+        self.precision = precision
         self.scene_bufs = [buffers.input_buffer(self.cd, a) for a in
-                           (packed.obj_i, packed.obj_r, packed.verts, packed.faces)]
+                           (packed.obj_i, packed.obj_r)]
+        self.tri_buf = buffers.input_buffer(self.cd, packed.tri_r)
+
+    def program(self, n_lanes: int):
+        if n_lanes not in self.programs:
+            options = ("-D", f"PYRT_HAS_FP64={int(self.cd.has_fp64)}",
+                       "-D", f"PYRT_LANES={n_lanes}")
+            self.programs[n_lanes] = get_program(self.cd, "scene", self.precision, options)
+        return self.programs[n_lanes]
 
     def chunks(self):
         for start in range(0, self.n, self.chunk):
@@ -66,14 +88,18 @@ class _Launch:
                      np.uint32(src.offset)]
         for src in (b.tmin, b.tmax):
             args += [buffers.input_buffer(self.cd, src.chunk(start, stop)), np.uint32(src.stride)]
-        obj_i, obj_r, verts, faces = self.scene_bufs
-        args += [obj_i, obj_r, np.int32(self.n_obj), verts, faces, np.uint64(stop - start)]
+        obj_i, obj_r = self.scene_bufs
+        args += [obj_i, obj_r, np.int32(self.n_obj),
+                 self.tri_buf, np.uint64(stop - start)]
         return args
 
-    def run(self, name: str, start: int, stop: int, outputs: list[np.ndarray], extra=()) -> None:
+    def run(self, name: str, start: int, stop: int, outputs: list[np.ndarray], extra=(),
+            n_lanes: int | None = None) -> None:
+        n_lanes = self.lanes if n_lanes is None else n_lanes
         out_bufs = [buffers.output_buffer(self.cd, o) for o in outputs]
-        knl = self.program.kernel(name)
-        knl(self.cd.queue, (buffers.global_size(stop - start, LOCAL_SIZE),), (LOCAL_SIZE,),
+        knl = self.program(n_lanes).kernel(name)
+        items = -(-(stop - start) // n_lanes)
+        knl(self.cd.queue, (buffers.global_size(items, LOCAL_SIZE),), (LOCAL_SIZE,),
             *self.ray_args(start, stop), *extra, *out_bufs)
         for buf, arr in zip(out_bufs, outputs):
             buffers.read_back(self.cd, buf, arr)
@@ -151,7 +177,7 @@ def list_intersections(scene, rays, origins, directions, tmin, tmax, dtype, devi
                 continue
             offsets = np.ascontiguousarray(splits[s:e] - a)
             job.run("scene_list", s, e, [t[a:b], geom[a:b], prim[a:b], normal[a:b]],
-                    extra=[buffers.input_buffer(job.cd, offsets)])
+                    extra=[buffers.input_buffer(job.cd, offsets)], n_lanes=1)
     return Intersections({
         "ray_splits": splits, "ray_ids": np.repeat(np.arange(job.n, dtype=np.int64), counts),
         "t_hit": t, "geometry_ids": geom, "primitive_ids": prim, "primitive_normals": normal,

@@ -11,15 +11,7 @@ from pyrt import reference as ref
 from scenes_for_tests import KINDS, TRANSFORM, octahedron, random_rays, single
 
 
-# Cases that do not yet reach issue 3's accuracy targets (measured in the closing note):
-# float32 normals of curved quadrics from far origins (the hit point is formed from a far
-# origin in float32: ~2e-5 rad at the 99.9th percentile, 1e-5 asked), and the plane's t for
-# rays nearly parallel to it (1/cos amplification of the dot-product rounding).
-# strict: once fixed, these XPASS and fail, so the marker must go.
-NOT_YET_AT_TARGET = {
-    ("float32", k) for k in ("sphere", "plane", "cylinder", "open_cylinder", "cone",
-                             "pointed_cone")
-} | {("float64", "plane")}
+NOT_YET_AT_TARGET: set = set()
 
 
 @pytest.mark.parametrize("transformed", [False, True], ids=["plain", "transformed"])

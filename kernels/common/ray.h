@@ -1,8 +1,8 @@
-/* common/ray.h: the ray every intersection routine takes.
+/* common/ray.h: the rays every intersection routine takes (one per lane).
  *
  * A ray is P(t) = o + t·d with d of any non-zero length, so t is measured in units of |d|
  * (the convention of Open3D, Embree and POV-Ray's object space). A hit counts when
- * t_min < t < t_max, with NaN-aware comparisons so that a NaN t never counts.
+ * t_min < t < t_max, with comparisons that a NaN t never passes.
  */
 #ifndef PYRT_RAY_H
 #define PYRT_RAY_H
@@ -10,42 +10,66 @@
 #include "common/vec.h"
 
 typedef struct {
-    real3 o;
-    real3 d;
-    real t_min;
-    real t_max;
+    vec3 o;
+    vec3 d;
+    realv t_min;
+    realv t_max;
 } pyrt_ray;
 
-inline pyrt_ray pyrt_ray_make(real3 o, real3 d, real t_min, real t_max)
+/* A NaN t, or one outside the open window, is rejected. */
+PYRT_FN maskv pyrt_t_in_window(realv t, realv t_min, realv t_max)
 {
-    pyrt_ray r;
-    r.o = o;
-    r.d = d;
-    r.t_min = t_min;
-    r.t_max = t_max;
-    return r;
+    return t > t_min && t < t_max;
 }
 
-inline real3 pyrt_ray_at(pyrt_ray r, real t) { return r.o + t * r.d; }
-
-/* A NaN t, or one outside the open window, is rejected. */
-inline bool pyrt_t_in_window(real t, real t_min, real t_max) { return t > t_min && t < t_max; }
-
 /* A ray with a non-finite component or a zero direction can hit nothing. */
-inline bool pyrt_ray_valid(pyrt_ray r)
+PYRT_FN maskv pyrt_ray_valid(pyrt_ray r)
 {
-    return pyrt_isfinite3(r.o) && pyrt_isfinite3(r.d) && (r.d.x != R(0.0) || r.d.y != R(0.0) || r.d.z != R(0.0));
+    return v3_isfinite(r.o) && v3_isfinite(r.d) &&
+           (r.d.x != R(0.0) || r.d.y != R(0.0) || r.d.z != R(0.0));
+}
+
+/* The ray in an object's frame, moved along itself next to the object's reference point c:
+ * o = (o_obj + t0·d_obj) − c. Quadrics solved from there have coefficients of the object's
+ * size, so a far origin costs no digits to cancellation; t = t0 + t_local. The wide copies
+ * (ow, dw) are the same ray before rounding to `real`, for the planar shapes' dot products. */
+typedef struct {
+    vec3 o;
+    vec3 d;
+    wvec3 ow;
+    wvec3 dw;
+    widev t0;
+} pyrt_local_ray;
+
+/* A mask that is `b` in every lane. */
+#define PYRT_MASK(b) ((maskv)((b) ? -1 : 0))
+
+/* The world ray (ow, dw) in frame f; xf: apply f's transform; rc (per lane): move next to
+ * f.c. Without rc the shift is t0 = 0 and c = 0, which leaves the ray exactly as it was. */
+PYRT_FN pyrt_local_ray pyrt_local(wvec3 ow, wvec3 dw, pyrt_frame f, bool xf, maskv rc)
+{
+    if (xf) {
+        ow = pyrt_xform_point_w(f, ow);
+        dw = pyrt_xform_dir_w(f, dw);
+    }
+    pyrt_local_ray lr;
+    vec3 o = v3_of(ow), d = v3_of(dw);
+    /* without rc, c·0 = 0 exactly (the mask cannot select wide lanes in a float32 build) */
+    wvec3 c = w3_scale(f.c, pyrt_widen(rc ? (realv)R(1.0) : (realv)R(0.0)));
+    /* any t0 will do (the shift is exact in wide); the nearest point keeps o small */
+    realv t0 = rc ? v3_dot(v3_sub(v3_of(c), o), d) / v3_dot(d, d) : (realv)R(0.0);
+    lr.t0 = pyrt_widen(t0);
+    lr.ow = w3_sub(w3_madd(ow, lr.t0, dw), c);
+    lr.dw = dw;
+    lr.o = v3_of(lr.ow);
+    lr.d = d;
+    return lr;
+}
+
+/* The world t of a local t (one rounding). */
+PYRT_FN realv pyrt_world_t(pyrt_local_ray lr, realv t_local)
+{
+    return pyrt_narrow(lr.t0 + pyrt_widen(t_local));
 }
 
 #endif /* PYRT_RAY_H */
-
-#ifndef PYRT_RAY_RECENTRE
-#define PYRT_RAY_RECENTRE
-/* The parameter of the point of the line nearest `centre`. Solving a quadric from o + t0·d
- * instead of o keeps every coefficient at the object's scale, so a far origin costs no
- * digits to cancellation (the quadric's t is then t0 + t'). */
-inline real pyrt_nearest_t(real3 o, real3 d, real3 centre)
-{
-    return dot(centre - o, d) / dot(d, d);
-}
-#endif

@@ -1,12 +1,17 @@
-/* common/real.h: the one place that names float or double.
+/* common/real.h: the one place that names float or double, and the SIMD lanes.
  *
- * Every pyrt kernel is written once in terms of `real`, `real2`, `real3` and `real4`.
- * The host chooses the precision with the build option -D PYRT_REAL_DOUBLE=0|1, so the
- * option is part of every program cache key (pyrt's, PyOpenCL's and PoCL's).
+ * Every pyrt kernel is written once in terms of `real` (one number) and `realv` (PYRT_LANES
+ * numbers, one per ray). The host chooses the precision with -D PYRT_REAL_DOUBLE=0|1 and the
+ * lanes with -D PYRT_LANES=1|2|4|8|16, so both are part of every program cache key.
+ *
+ * Why explicit lanes: PoCL's CPU driver can spread work-items over SIMD lanes only through
+ * LLVM's loop vectoriser, which gives up on any short vector that LLVM's SLP vectoriser has
+ * already formed from x, y, z arithmetic (measured here: the sphere kernel ran 20 Mrays/s
+ * scalar). A work-item that carries 16 rays in float16 registers is vectorised by
+ * construction. GPUs run one ray per work-item (PYRT_LANES=1), where realv is just real.
  *
  * Literals in geometry code are written R(0.5): in a float32 build a bare 0.5 is a double
  * and would silently promote the arithmetic around it (or fail on devices without fp64).
- *
  * FP_CONTRACT is off: error bounds in the kernels assume one rounding per operation, and
  * fused multiply-adds are used only where a routine asks for fma() explicitly.
  */
@@ -14,6 +19,13 @@
 #define PYRT_REAL_H
 
 #pragma OPENCL FP_CONTRACT OFF
+
+/* PoCL compiles with `inline` defined away; static keeps helpers private to the program. */
+#if defined(__clang__)
+#define PYRT_FN static inline __attribute__((always_inline))
+#else
+#define PYRT_FN static inline
+#endif
 
 #ifndef PYRT_REAL_DOUBLE
 #error "build pyrt kernels with -D PYRT_REAL_DOUBLE=0 or -D PYRT_REAL_DOUBLE=1"
@@ -24,20 +36,18 @@
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 #endif
 typedef double real;
-typedef double2 real2;
-typedef double3 real3;
-typedef double4 real4;
 #define REAL_EPS DBL_EPSILON
 #define REAL_MAX DBL_MAX
 #define R(x) ((double)(x))
+#define PYRT_REAL_T double
+#define PYRT_MASK_T long
 #else
 typedef float real;
-typedef float2 real2;
-typedef float3 real3;
-typedef float4 real4;
 #define REAL_EPS FLT_EPSILON
 #define REAL_MAX FLT_MAX
 #define R(x) ((float)(x))
+#define PYRT_REAL_T float
+#define PYRT_MASK_T int
 #endif
 
 #define PYRT_PI R(3.14159265358979323846)
@@ -54,14 +64,54 @@ typedef float4 real4;
 /* `wide`: double where the device has it, for the few steps that a float32 build widens. */
 #if PYRT_REAL_DOUBLE || PYRT_HAS_FP64
 typedef double wide;
+#define PYRT_WIDE_T double
 #else
 typedef float wide;
+#define PYRT_WIDE_T float
 #endif
+/* 1 when `wide` carries more digits than `real` (the float32 build on an fp64 device). */
+#define PYRT_WIDE_IS_WIDER (!PYRT_REAL_DOUBLE && PYRT_HAS_FP64)
+
+/* ---- lanes ------------------------------------------------------------------------------ */
+#ifndef PYRT_LANES
+#define PYRT_LANES 1
+#endif
+#define PYRT_CAT_(a, b) a##b
+#define PYRT_CAT(a, b) PYRT_CAT_(a, b)
+
+#if PYRT_LANES == 1
+typedef real realv;
+typedef wide widev;
+typedef PYRT_MASK_T maskv; /* a comparison's result: non-zero is true */
+typedef PYRT_MASK_T idxv;  /* integers carried beside realv (ids, parts) */
+#define PYRT_LANE(v, l) (v)
+#define pyrt_widen(x) ((widev)(x))
+#define pyrt_narrow(x) ((realv)(x))
+#define pyrt_any(m) ((m) != 0)
+#define pyrt_reduce_max(v) (v)
+#define pyrt_reduce_min(v) (v)
+#define pyrt_bits(x) PYRT_CAT(as_, PYRT_MASK_T)(x)
+#define pyrt_from_bits(b) PYRT_CAT(as_, PYRT_REAL_T)(b)
+#else
+typedef PYRT_CAT(PYRT_REAL_T, PYRT_LANES) realv;
+typedef PYRT_CAT(PYRT_WIDE_T, PYRT_LANES) widev;
+typedef PYRT_CAT(PYRT_MASK_T, PYRT_LANES) maskv; /* true is −1 in every lane */
+typedef PYRT_CAT(PYRT_MASK_T, PYRT_LANES) idxv;
+#define PYRT_LANE(v, l) ((v)[l])
+#define pyrt_widen(x) __builtin_convertvector((x), widev)
+#define pyrt_narrow(x) __builtin_convertvector((x), realv)
+#define pyrt_any(m) (__builtin_reduce_or(m) != 0)
+#define pyrt_reduce_max(v) __builtin_reduce_max(v)
+#define pyrt_reduce_min(v) __builtin_reduce_min(v)
+#define pyrt_bits(x) PYRT_CAT(as_, PYRT_CAT(PYRT_MASK_T, PYRT_LANES))(x)
+#define pyrt_from_bits(b) PYRT_CAT(as_, PYRT_CAT(PYRT_REAL_T, PYRT_LANES))(b)
+#endif
+#define PYRT_FOR_LANES(l) _Pragma("unroll") for (int l = 0; l < PYRT_LANES; l++)
 
 /* Unit roundoff u = eps/2, and pbrt's gamma(n) = n·u / (1 − n·u): the bound on the
  * relative error of n consecutive roundings. */
 #define REAL_UNIT_ROUNDOFF (R(0.5) * REAL_EPS)
-inline real pyrt_err_gamma(int n)
+PYRT_FN real pyrt_err_gamma(int n)
 {
     real nu = (real)n * REAL_UNIT_ROUNDOFF;
     return nu / (R(1.0) - nu);

@@ -1,79 +1,83 @@
-/* common/vec.h: real3 helpers that OpenCL C lacks, and the packed (N, 3) layout.
- *
- * Host arrays of 3-vectors are packed (N, 3) C-contiguous, so element i starts at 3·i:
- * vload3/vstore3 read and write exactly that (a real3 in a buffer would be padded to 4).
- */
+/* common/vec.h: frames and the object records' transforms, on top of math.h's vec3. */
 #ifndef PYRT_VEC_H
 #define PYRT_VEC_H
 
-#include "common/real.h"
-
-inline real3 pyrt_load3(size_t i, __global const real *a) { return vload3(i, a); }
-inline void pyrt_store3(real3 v, size_t i, __global real *a) { vstore3(v, i, a); }
-
-inline real pyrt_max_component(real3 v) { return fmax(v.x, fmax(v.y, v.z)); }
-inline real pyrt_min_component(real3 v) { return fmin(v.x, fmin(v.y, v.z)); }
-
-/* True when every component is finite: NaN and Inf inputs are rejected, never propagated. */
-inline bool pyrt_isfinite3(real3 v) { return isfinite(v.x) && isfinite(v.y) && isfinite(v.z); }
-
-/* The 3x3 part and translation of a row-major 4x4 affine matrix m[16] (column vectors:
- * p' = M·p, so the translation is m[3], m[7], m[11]). */
-inline real3 pyrt_mul3x3(__global const real *m, real3 v)
-{
-    return (real3)(m[0] * v.x + m[1] * v.y + m[2] * v.z,
-                   m[4] * v.x + m[5] * v.y + m[6] * v.z,
-                   m[8] * v.x + m[9] * v.y + m[10] * v.z);
-}
-
-inline real3 pyrt_translation(__global const real *m) { return (real3)(m[3], m[7], m[11]); }
-
-/* Component k (0, 1, 2) of v, for loops over axes. */
-inline real pyrt_comp(real3 v, int k) { return k == 0 ? v.x : (k == 1 ? v.y : v.z); }
+#include "common/math.h"
 
 /* Two unit vectors completing the unit axis `a` to an orthonormal frame (e1, e2, a): the
  * cross product with the coordinate axis least aligned with `a`, which never degenerates. */
-inline void pyrt_frame_from_axis(real3 a, real3 *e1, real3 *e2)
+PYRT_FN void pyrt_frame_from_axis(vec3 a, vec3 *e1, vec3 *e2)
 {
-    real3 least = fabs(a.x) <= fabs(a.y) && fabs(a.x) <= fabs(a.z) ? (real3)(R(1.0), R(0.0), R(0.0))
-                  : fabs(a.y) <= fabs(a.z)                       ? (real3)(R(0.0), R(1.0), R(0.0))
-                                                                   : (real3)(R(0.0), R(0.0), R(1.0));
-    *e1 = normalize(cross(a, least));
-    *e2 = cross(a, *e1);
+    realv fx = pyrt_fabs(a.x), fy = pyrt_fabs(a.y), fz = pyrt_fabs(a.z);
+    maskv use_x = fx <= fy && fx <= fz, use_y = !use_x && fy <= fz;
+    realv one = (realv)R(1.0), zero = (realv)R(0.0);
+    vec3 least = v3(use_x ? one : zero, use_y ? one : zero, (use_x || use_y) ? zero : one);
+    *e1 = v3_normalize(v3_cross(a, least));
+    *e2 = v3_cross(a, *e1);
 }
 
 /* The angle of `v` around `a` in the frame of pyrt_frame_from_axis, as a fraction in [0, 1). */
-inline real pyrt_turn_fraction(real3 v, real3 a)
+PYRT_FN realv pyrt_turn_fraction(vec3 v, vec3 a)
 {
-    real3 e1, e2;
+    vec3 e1, e2;
     pyrt_frame_from_axis(a, &e1, &e2);
-    real u = atan2(dot(v, e2), dot(v, e1)) / (R(2.0) * PYRT_PI);
+    realv u = pyrt_atan2(v3_dot(v, e2), v3_dot(v, e1)) / (R(2.0) * PYRT_PI);
     return u < R(0.0) ? u + R(1.0) : u;
 }
 
-/* Object records: 12 reals of object_from_world (3x4, row-major: A row then t, three times)
- * followed by the shape's parameters. */
-inline real3 pyrt_xform_point(__global const real *m, real3 p)
+/* An object's frame, from the first 15 numbers of its record (wide, see math.h):
+ * object_from_world (3x4, row-major: a row of A then its translation, three times; identity
+ * when the object has none) and the reference point c in object space. */
+typedef struct {
+    wvec3 r0, r1, r2; /* rows of A */
+    wvec3 t;
+    wvec3 c;
+} pyrt_frame;
+
+/* The same frame in every lane (the object loops). */
+PYRT_FN pyrt_frame pyrt_frame_uniform(__global const wide *rec)
 {
-    return (real3)(m[0] * p.x + m[1] * p.y + m[2] * p.z + m[3],
-                   m[4] * p.x + m[5] * p.y + m[6] * p.z + m[7],
-                   m[8] * p.x + m[9] * p.y + m[10] * p.z + m[11]);
+    pyrt_frame f;
+    f.r0 = w3_rec(rec);
+    f.r1 = w3_rec(rec + 4);
+    f.r2 = w3_rec(rec + 8);
+    f.t = w3((widev)rec[3], (widev)rec[7], (widev)rec[11]);
+    f.c = w3_rec(rec + 12);
+    return f;
 }
 
-inline real3 pyrt_xform_dir(__global const real *m, real3 v)
+/* Each lane's own object's frame: records at base + offset (a gather). */
+PYRT_FN pyrt_frame pyrt_frame_gather(__global const wide *base, idxv offset)
 {
-    return (real3)(m[0] * v.x + m[1] * v.y + m[2] * v.z,
-                   m[4] * v.x + m[5] * v.y + m[6] * v.z,
-                   m[8] * v.x + m[9] * v.y + m[10] * v.z);
+    pyrt_frame f;
+    f.r0 = w3_gather(base, offset);
+    f.r1 = w3_gather(base + 4, offset);
+    f.r2 = w3_gather(base + 8, offset);
+    f.t = w3(pyrt_gather_wide(base + 3, offset), pyrt_gather_wide(base + 7, offset),
+             pyrt_gather_wide(base + 11, offset));
+    f.c = w3_gather(base + 12, offset);
+    return f;
 }
 
-/* Aᵀ·n with A = object_from_world's 3x3: world_from_object's inverse transpose, which
- * carries object-space normals to world space. */
-inline real3 pyrt_xform_normal_to_world(__global const real *m, real3 n)
+/* Rays are carried into object space in `wide` (see real.h), so that a far origin keeps its
+ * digits until it has been moved next to the object (scene.cl). */
+PYRT_FN wvec3 pyrt_xform_point_w(pyrt_frame f, wvec3 p)
 {
-    return (real3)(m[0] * n.x + m[4] * n.y + m[8] * n.z,
-                   m[1] * n.x + m[5] * n.y + m[9] * n.z,
-                   m[2] * n.x + m[6] * n.y + m[10] * n.z);
+    return w3(w3_dot(f.r0, p) + f.t.x, w3_dot(f.r1, p) + f.t.y, w3_dot(f.r2, p) + f.t.z);
+}
+
+PYRT_FN wvec3 pyrt_xform_dir_w(pyrt_frame f, wvec3 v)
+{
+    return w3(w3_dot(f.r0, v), w3_dot(f.r1, v), w3_dot(f.r2, v));
+}
+
+/* Aᵀ·n: world_from_object's inverse transpose, which carries object-space normals to world
+ * space. */
+PYRT_FN vec3 pyrt_xform_normal_to_world(pyrt_frame f, vec3 n)
+{
+    vec3 r0 = v3_of(f.r0), r1 = v3_of(f.r1), r2 = v3_of(f.r2);
+    return v3(r0.x * n.x + r1.x * n.y + r2.x * n.z, r0.y * n.x + r1.y * n.y + r2.y * n.z,
+              r0.z * n.x + r1.z * n.y + r2.z * n.z);
 }
 
 #endif /* PYRT_VEC_H */
