@@ -173,6 +173,13 @@ PYRT_FN void pyrt_analytic_crossings(int type, pyrt_local_ray lr, __global const
     }
 }
 
+/* How many crossing slots a type fills (the others stay NaN, see hit.h). */
+PYRT_FN int pyrt_slots(int type)
+{
+    return type == PYRT_PLANE || type == PYRT_DISC ? 1
+           : (type == PYRT_CYLINDER || type == PYRT_CONE ? 4 : 2);
+}
+
 /* Object k's ray, in its frame: what every epilog starts from. */
 PYRT_FN pyrt_local_ray pyrt_object_ray(wvec3 ow, wvec3 dw, __global const wide *rec, int type,
                                        int flags)
@@ -188,17 +195,23 @@ PYRT_FN pyrt_local_ray pyrt_object_ray(wvec3 ow, wvec3 dw, __global const wide *
  * bary its (u, v). Lanes may hold different objects: their records are gathered, and only the
  * types present in some lane are evaluated. */
 PYRT_FN vec3 pyrt_surface(wvec3 ow, wvec3 dw, idxv k, idxv type, idxv part, realv tl,
-                          vec2 bary, __global const wide *obj_r, __global const real *tri_r,
-                          vec2 *uv)
+                          vec2 bary, __global const int *obj_flags, __global const wide *obj_r,
+                          __global const real *tri_r, vec2 *uv)
 {
     /* all lanes on one object (always so with one lane): plain loads instead of gathers */
     int k_max = (int)pyrt_reduce_max(k), k_min = (int)pyrt_reduce_min(k);
     int uniform = k_min == k_max ? k_max * PYRT_OBJ_REALS : -1;
     idxv offset = k * PYRT_OBJ_REALS;
-    pyrt_frame f = uniform >= 0 ? pyrt_frame_uniform(obj_r + uniform)
-                                : pyrt_frame_gather(obj_r, offset);
+    pyrt_frame f;
+    bool xf = true;
+    if (uniform >= 0) {
+        f = pyrt_frame_uniform(obj_r + uniform);
+        xf = (obj_flags[4 * k_max] & PYRT_FLAG_TRANSFORM) != 0;
+    } else {
+        f = pyrt_frame_gather(obj_r, offset);
+    }
     maskv recentre = type != PYRT_PLANE && type != PYRT_MESH;
-    pyrt_local_ray lr = pyrt_local(ow, dw, f, true, recentre);
+    pyrt_local_ray lr = pyrt_local(ow, dw, f, xf, recentre);
     vec3 p = v3_madd(lr.o, tl, lr.d);
     pyrt_lrec prm;
     prm.base = obj_r + PYRT_PRM;
@@ -259,10 +272,11 @@ PYRT_FN void pyrt_offer(pyrt_best *b, realv t, realv tl, int k, int type, idxv p
 }
 
 /* Outputs: t (n) real, INFINITY on a miss; geom (n) int, −1; prim (n) int, −1; uv (n, 2) real;
- * normal (n, 3) real, world space, unit, outward (not flipped toward the ray); 0 on a miss. */
+ * normal (n, 3) real, world space, unit, outward (not flipped toward the ray), 0 on a miss;
+ * front (n) uchar, 1 where dot(d, normal) < 0. */
 __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global int *geom_out,
                                 __global int *prim_out, __global real *uv_out,
-                                __global real *normal_out)
+                                __global real *normal_out, __global uchar *front_out)
 {
     size_t w = get_global_id(0);
     pyrt_ray r = PYRT_LOAD_RAYS(w);
@@ -290,10 +304,14 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
         }
         pyrt_crossings c;
         pyrt_analytic_crossings(type, lr, rec + PYRT_PRM, flags, &c);
+        int slots = pyrt_slots(type);
         pyrt_offer(&best, pyrt_world_t(lr, c.t0), c.t0, k, type, c.p0, none, r.t_min);
-        pyrt_offer(&best, pyrt_world_t(lr, c.t1), c.t1, k, type, c.p1, none, r.t_min);
-        pyrt_offer(&best, pyrt_world_t(lr, c.t2), c.t2, k, type, c.p2, none, r.t_min);
-        pyrt_offer(&best, pyrt_world_t(lr, c.t3), c.t3, k, type, c.p3, none, r.t_min);
+        if (slots > 1)
+            pyrt_offer(&best, pyrt_world_t(lr, c.t1), c.t1, k, type, c.p1, none, r.t_min);
+        if (slots > 2) {
+            pyrt_offer(&best, pyrt_world_t(lr, c.t2), c.t2, k, type, c.p2, none, r.t_min);
+            pyrt_offer(&best, pyrt_world_t(lr, c.t3), c.t3, k, type, c.p3, none, r.t_min);
+        }
     }
     maskv hit = best.k >= 0 && pyrt_ray_valid(r);
     /* lanes that missed take a lane that hit's object, so that the surface stage sees one
@@ -301,7 +319,7 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
     idxv k_safe = hit ? best.k : (idxv)pyrt_reduce_max(hit ? best.k : (idxv)0);
     vec2 uv;
     vec3 n = pyrt_surface(ow, dw, k_safe, hit ? best.type : (idxv)(-1), best.part, best.tl,
-                          best.bary, obj_r, tri_r, &uv);
+                          best.bary, obj_i + 1, obj_r, tri_r, &uv);
     /* a mesh's primitive id is the face index within the mesh */
     idxv first = pyrt_gather_int(obj_i + 2, k_safe * 4);
     idxv prim = best.type == PYRT_MESH ? best.part - first : best.part;
@@ -311,6 +329,7 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
     realv zero = (realv)R(0.0);
     realv u = hit ? uv.u : zero, v = hit ? uv.v : zero;
     n = v3_select(hit, n, v3_zero());
+    idxv front = v3_dot(r.d, n) < R(0.0) ? (idxv)1 : (idxv)0;
     PYRT_STORE_LANES(w, {
         t_out[i] = PYRT_AT(t_hit);
         geom_out[i] = (int)PYRT_AT(geom);
@@ -320,12 +339,14 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
         normal_out[3 * i] = PYRT_AT(n.x);
         normal_out[3 * i + 1] = PYRT_AT(n.y);
         normal_out[3 * i + 2] = PYRT_AT(n.z);
+        front_out[i] = (uchar)PYRT_AT(front);
     }, {
         pyrt_store_block(t_hit, t_out + i0);
         pyrt_store_int_block(geom, geom_out + i0);
         pyrt_store_int_block(prim, prim_out + i0);
         pyrt_store2_block(u, v, uv_out + 2 * i0);
         pyrt_store3_block(n, normal_out + 3 * i0);
+        pyrt_store_uchar_block(front, front_out + i0);
     })
 }
 
@@ -431,7 +452,7 @@ __kernel void scene_list(PYRT_SCENE_ARGS, __global const long *offsets, __global
                 real t = triangle_intersect(lr.o, lr.d, v3_uniform(v), v3_uniform(v + 3),
                                             v3_uniform(v + 6), &u, &vv);
                 if (pyrt_t_in_window(t, r.t_min, r.t_max)) {
-                    vec3 n = pyrt_surface(ow, dw, k, PYRT_MESH, f, t, v2(u, vv), obj_r, tri_r,
+                    vec3 n = pyrt_surface(ow, dw, k, PYRT_MESH, f, t, v2(u, vv), obj_i + 1, obj_r, tri_r,
                                           &uv);
                     pyrt_list_put(first + count++, t, k, f - f0, n, t_out, geom_out, prim_out,
                                   normal_out);
@@ -446,7 +467,8 @@ __kernel void scene_list(PYRT_SCENE_ARGS, __global const long *offsets, __global
             int part = (int)pyrt_slot_part(&c, j);
             real t = pyrt_world_t(lr, tl);
             if (pyrt_t_in_window(t, r.t_min, r.t_max)) {
-                vec3 n = pyrt_surface(ow, dw, k, type, part, tl, none, obj_r, tri_r, &uv);
+                vec3 n = pyrt_surface(ow, dw, k, type, part, tl, none, obj_i + 1, obj_r,
+                                      tri_r, &uv);
                 pyrt_list_put(first + count++, t, k, part, n, t_out, geom_out, prim_out,
                               normal_out);
             }

@@ -24,8 +24,8 @@ PYRT_FN vec3 sphere_normal(vec3 p, idxv part, pyrt_lrec prm) { return p; }
 
 PYRT_FN vec2 sphere_uv(vec3 p, idxv part, pyrt_lrec prm)
 {
-    vec3 q = v3_div(p, lrec_at(prm, 0));
-    realv u = pyrt_atan2(q.x, q.z) / (R(2.0) * PYRT_PI);
+    vec3 q = v3_scale(p, R(1.0) / lrec_at(prm, 0));
+    realv u = pyrt_atan2(q.x, q.z) * (R(0.5) / PYRT_PI);
     u = u < R(0.0) ? u + R(1.0) : u;
-    return v2(u, pyrt_acos(q.y) / PYRT_PI);
+    return v2(u, pyrt_acos(q.y) * (R(1.0) / PYRT_PI));
 }

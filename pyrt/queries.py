@@ -113,12 +113,12 @@ def cast_rays(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk
     prim = np.empty(n, np.int32)
     uv = np.empty((n, 2), dt)
     normal = np.empty((n, 3), dt)
+    front = np.empty(n, np.uint8)
     if n:
         for s, e in job.chunks():
             job.run("scene_closest_hit", s, e, [t[s:e], geom[s:e], prim[s:e], uv[s:e],
-                                                normal[s:e]])
-    d = _directions(job.batch)
-    front = np.einsum("ij,ij->i", d, normal) < 0 if n else np.zeros(0, bool)
+                                                normal[s:e], front[s:e]])
+    front = front.view(bool)
     shape = job.batch.shape
     return Hits({
         "t_hit": t.reshape(shape), "hit": (geom >= 0).reshape(shape),
@@ -126,15 +126,6 @@ def cast_rays(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk
         "primitive_uvs": uv.reshape(*shape, 2), "primitive_normals": normal.reshape(*shape, 3),
         "front_face": front.reshape(shape),
     })
-
-
-def _directions(batch: RayBatch) -> np.ndarray:
-    src = batch.directions
-    if src.stride == 2:
-        return src.rows[:, 3:6]
-    if src.stride == 0:
-        return np.broadcast_to(src.rows, (batch.n, 3))
-    return src.rows
 
 
 def test_occlusions(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size):

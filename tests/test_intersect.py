@@ -41,6 +41,9 @@ def test_random_rays_match_reference(kind, transformed, dtype, cd, request):
     assert np.quantile(angle, 0.999) <= (1e-5 if dtype == np.float32 else 1e-9), angle.max()
     np.testing.assert_allclose(np.linalg.norm(hits.primitive_normals[both], axis=1), 1,
                                rtol=1e-5 if dtype == np.float32 else 1e-12)
+    facing = np.einsum("ij,ij->i", d[both].astype(float), n_ref[both])
+    clear = np.abs(facing) > 1e-3 * np.linalg.norm(d[both], axis=1)  # not edge-on
+    np.testing.assert_array_equal(hits.front_face[both][clear], facing[clear] < 0)
 
 
 @pytest.mark.parametrize("kind", KINDS)

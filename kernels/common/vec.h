@@ -21,7 +21,7 @@ PYRT_FN realv pyrt_turn_fraction(vec3 v, vec3 a)
 {
     vec3 e1, e2;
     pyrt_frame_from_axis(a, &e1, &e2);
-    realv u = pyrt_atan2(v3_dot(v, e2), v3_dot(v, e1)) / (R(2.0) * PYRT_PI);
+    realv u = pyrt_atan2(v3_dot(v, e2), v3_dot(v, e1)) * (R(0.5) / PYRT_PI);
     return u < R(0.0) ? u + R(1.0) : u;
 }
 

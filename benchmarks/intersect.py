@@ -1,0 +1,190 @@
+"""``python -m benchmarks.intersect [--quick] [--rays N] [--repeat R]``: batch closest-hit
+throughput per primitive and precision, with baselines run in the same process.
+
+For every primitive: pyrt's kernel time (the launch over numpy arrays already in memory) and
+end-to-end ``Scene.cast_rays`` (validation, launch, every output key), against the numpy
+reference (pyrt.reference, float64/long double, what the tests trust). For the sphere also:
+numba ``prange`` on all cores (t only, and the same outputs as cast_rays; the ``bench``
+extra), a lean float32 numpy sphere (t only), and the streaming ceiling (kernels/streaming.cl:
+the same bytes in and out with no arithmetic). Rays start 5 radii away, aimed so that about
+half hit. Figures are medians of R runs; this machine is noisy, so compare ratios.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+import pyrt
+from pyrt import buffers, queries
+from pyrt import reference as ref
+from pyrt.device import get_device
+from pyrt.programs import get_program
+
+from . import numba_baselines
+
+PRIMITIVES = {
+    "sphere": lambda s: s.add_sphere([0, 0, 0], 1.0),
+    "plane": lambda s: s.add_plane([0.2, 1.0, -0.1], 0.1),
+    "box": lambda s: s.add_box([-1, -0.8, -0.9], [0.9, 0.8, 1.0]),
+    "cylinder": lambda s: s.add_cylinder([0, -1, 0], [0.2, 1, 0.1], 0.8),
+    "cone": lambda s: s.add_cone([0, -1, 0], 1.0, [0.1, 1, 0], 0.3),
+    "disc": lambda s: s.add_disc([0, 0, 0], [0.2, 1, 0.3], 1.0, 0.2),
+    "triangle": lambda s: s.add_triangle([-1, -0.9, 0], [1, -0.8, 0.1], [0, 1, -0.1]),
+}
+
+
+def make_rays(n: int, dtype, seed: int = 1):
+    rng = np.random.default_rng(seed)
+    u = rng.normal(size=(n, 3))
+    o = u / np.linalg.norm(u, axis=1)[:, None] * 5.0
+    d = rng.normal(scale=0.8, size=(n, 3)) - o
+    return np.ascontiguousarray(o, dtype), np.ascontiguousarray(d, dtype)
+
+
+def median_rate(fn, n: int, repeat: int) -> float:
+    """Mrays/s: n rays over the median of `repeat` timed calls after one warm-up."""
+    fn()
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return n / float(np.median(times)) / 1e6
+
+
+def hit_outputs(n: int, dt, front: bool = True) -> list[np.ndarray]:
+    outs = [np.empty(n, dt), np.empty(n, np.int32), np.empty(n, np.int32),
+            np.empty((n, 2), dt), np.empty((n, 3), dt)]
+    return outs + [np.empty(n, np.uint8)] if front else outs
+
+
+def pyrt_rates(scene, o, d, repeat):
+    n, dt = len(o), o.dtype
+    job = queries._Launch(scene, None, o, d, 0.0, np.inf, dt, None, None)
+    outs = hit_outputs(n, dt)
+    kernel = median_rate(lambda: [job.run("scene_closest_hit", s, e, [a[s:e] for a in outs])
+                                  for s, e in job.chunks()], n, repeat)
+    e2e = median_rate(lambda: scene.cast_rays(origins=o, directions=d, dtype=dt), n, repeat)
+    return kernel, e2e
+
+
+def numpy_reference_rate(scene, o, d, repeat):
+    m = min(len(o), 1 << 17)
+    o, d = o[:m].astype(np.float64), d[:m].astype(np.float64)
+    return median_rate(lambda: ref.closest(ref.crossings(scene.objects, o, d), m), m,
+                       max(1, repeat // 2))
+
+
+def numpy_lean_sphere_rate(o, d, repeat):
+    """The sphere as a numpy user writes it: float32 arrays, t only."""
+    def run():
+        a = np.einsum("ij,ij->i", d, d)
+        h = np.einsum("ij,ij->i", d, o)
+        c = np.einsum("ij,ij->i", o, o) - o.dtype.type(1)
+        disc = h * h - a * c
+        s = np.sqrt(np.maximum(disc, 0))
+        t1, t2 = (-h - s) / a, (-h + s) / a
+        t = np.where(t1 > 0, t1, np.where(t2 > 0, t2, np.inf))
+        return np.where(disc > 0, t, np.inf)
+    return median_rate(run, len(o), repeat)
+
+
+def streaming_rate(o, d, repeat):
+    cd = get_device(None)
+    dt = o.dtype
+    precision = "float64" if dt == np.float64 else "float32"
+    lanes = queries.lanes(cd, dt)
+    program = get_program(cd, "streaming", precision,
+                          ("-D", f"PYRT_HAS_FP64={int(cd.has_fp64)}", "-D", f"PYRT_LANES={lanes}"))
+    kernel = program.kernel("stream_hits")
+    n = len(o)
+    outs = hit_outputs(n, dt, front=False)
+
+    def run():
+        ins = [buffers.input_buffer(cd, a) for a in (o, d)]
+        out_bufs = [buffers.output_buffer(cd, a) for a in outs]
+        kernel(cd.queue, (buffers.global_size(-(-n // lanes), queries.LOCAL_SIZE),),
+               (queries.LOCAL_SIZE,), *ins, *out_bufs, np.uint64(n))
+        for buf, arr in zip(out_bufs, outs):
+            buffers.read_back(cd, buf, arr)
+    return median_rate(run, n, repeat)
+
+
+def numba_rates(o, d, repeat):
+    if not numba_baselines.available():
+        return None
+    n, dt = len(o), o.dtype
+    # end to end, as cast_rays: fresh output arrays every call
+    return (median_rate(lambda: numba_baselines.sphere_t(o, d, [0, 0, 0], 1.0, np.empty(n, dt)),
+                        n, repeat),
+            median_rate(lambda: numba_baselines.sphere_hits(o, d, [0, 0, 0], 1.0,
+                                                            hit_outputs(n, dt, front=False)),
+                        n, repeat))
+
+
+def verdict(ok: bool) -> str:
+    return "met" if ok else "NOT met"
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--quick", action="store_true", help="2^20 rays, 3 repeats")
+    parser.add_argument("--rays", type=int, default=None, help="rays per run (default 2^22)")
+    parser.add_argument("--repeat", type=int, default=None, help="timed runs (default 5)")
+    args = parser.parse_args(argv)
+    n = args.rays or (1 << 20 if args.quick else 1 << 22)
+    repeat = args.repeat or (3 if args.quick else 5)
+    cd = get_device(None)
+    print(f"device: {cd.name}; {n} rays, median of {repeat}; Mrays/s")
+    print(f"{'primitive':9} {'dtype':7} {'kernel':>8} {'e2e':>8} {'numpy ref':>9} "
+          f"{'kernel/ref':>10}")
+    worst_ref_ratio = np.inf
+    sphere = {}
+    for kind, add in PRIMITIVES.items():
+        scene = pyrt.Scene()
+        add(scene)
+        for dt in (np.float32, np.float64):
+            o, d = make_rays(n, dt)
+            kernel, e2e = pyrt_rates(scene, o, d, repeat)
+            numpy_ref = numpy_reference_rate(scene, o, d, repeat)
+            worst_ref_ratio = min(worst_ref_ratio, kernel / numpy_ref)
+            print(f"{kind:9} {np.dtype(dt).name:7} {kernel:8.1f} {e2e:8.1f} {numpy_ref:9.2f} "
+                  f"{kernel / numpy_ref:9.0f}x", flush=True)
+            if kind == "sphere":
+                sphere[np.dtype(dt).name] = (kernel, e2e, o, d)
+    print("\nsphere baselines (same rays):")
+    print(f"{'dtype':7} {'pyrt kernel':>11} {'pyrt e2e':>9} {'numba t':>8} {'numba hits':>10} "
+          f"{'numpy f32 t':>11} {'streaming':>9}")
+    for name, (kernel, e2e, o, d) in sphere.items():
+        nb = numba_rates(o, d, repeat)
+        lean = numpy_lean_sphere_rate(o, d, repeat)
+        stream = streaming_rate(o, d, repeat)
+        nb_t, nb_hits = nb if nb else (float("nan"), float("nan"))
+        print(f"{name:7} {kernel:11.1f} {e2e:9.1f} {nb_t:8.1f} {nb_hits:10.1f} {lean:11.1f} "
+              f"{stream:9.1f}", flush=True)
+        if name == "float32":
+            f32 = (kernel, e2e, nb, stream)
+    kernel, e2e, nb, stream = f32
+    print("\nissue 3 targets (sphere, float32):")
+    if nb:
+        nb_t, nb_hits = nb
+        print(f"  kernel >= 1.5x numba: {kernel / nb_t:.2f}x numba t-only "
+              f"({verdict(kernel >= 1.5 * nb_t)}), {kernel / nb_hits:.2f}x numba with the same "
+              f"outputs ({verdict(kernel >= 1.5 * nb_hits)})")
+        print(f"  end to end >= 1.0x numba: {e2e / nb_t:.2f}x t-only "
+              f"({verdict(e2e >= nb_t)}), {e2e / nb_hits:.2f}x same outputs "
+              f"({verdict(e2e >= nb_hits)})")
+    else:
+        print("  numba: not installed (pip install 'pyrt-opencl[bench]'); numba ratios skipped")
+    print(f"  kernel >= 0.7x streaming ceiling: {kernel / stream:.2f}x "
+          f"({verdict(kernel >= 0.7 * stream)})")
+    print(f"  every primitive >= 5x the numpy reference: worst {worst_ref_ratio:.0f}x "
+          f"({verdict(worst_ref_ratio >= 5)})")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,82 @@
+"""numba ``prange`` baselines for the sphere (the ``bench`` extra; absent numba → None).
+
+Two kernels, both all cores, float32 or float64 as the inputs are:
+- ``sphere_t``: the closest t only (what a hand-written numba kernel usually returns),
+- ``sphere_hits``: the same outputs as ``Scene.cast_rays`` (t, geometry and primitive id,
+  uv, unit normal), so that the comparison is work for work.
+Both use the textbook quadratic in the inputs' precision, as users write it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+try:
+    import numba
+    from numba import njit, prange
+except ImportError:  # pragma: no cover - exercised where the bench extra is missing
+    numba = None
+
+
+if numba is not None:
+    @njit(parallel=True)
+    def _sphere_t(o, d, c, r, t_out):
+        one = o.dtype.type(1)
+        for i in prange(o.shape[0]):
+            ox, oy, oz = o[i, 0] - c[0], o[i, 1] - c[1], o[i, 2] - c[2]
+            dx, dy, dz = d[i, 0], d[i, 1], d[i, 2]
+            a = dx * dx + dy * dy + dz * dz
+            h = dx * ox + dy * oy + dz * oz
+            cc = ox * ox + oy * oy + oz * oz - r * r
+            disc = h * h - a * cc
+            t = np.inf
+            if disc > 0:
+                s = np.sqrt(disc)
+                t1, t2 = (-h - s) / a, (-h + s) / a
+                t = t1 if t1 > 0 else (t2 if t2 > 0 else np.inf)
+            t_out[i] = t * one
+
+    @njit(parallel=True)
+    def _sphere_hits(o, d, c, r, t_out, geom, prim, uv, normal):
+        two_pi = o.dtype.type(2 * np.pi)
+        pi = o.dtype.type(np.pi)
+        for i in prange(o.shape[0]):
+            ox, oy, oz = o[i, 0] - c[0], o[i, 1] - c[1], o[i, 2] - c[2]
+            dx, dy, dz = d[i, 0], d[i, 1], d[i, 2]
+            a = dx * dx + dy * dy + dz * dz
+            h = dx * ox + dy * oy + dz * oz
+            cc = ox * ox + oy * oy + oz * oz - r * r
+            disc = h * h - a * cc
+            t = np.inf
+            if disc > 0:
+                s = np.sqrt(disc)
+                t1, t2 = (-h - s) / a, (-h + s) / a
+                t = t1 if t1 > 0 else (t2 if t2 > 0 else np.inf)
+            if t < np.inf:
+                px, py, pz = (ox + t * dx) / r, (oy + t * dy) / r, (oz + t * dz) / r
+                inv = 1 / np.sqrt(px * px + py * py + pz * pz)
+                t_out[i] = t
+                geom[i] = 0
+                prim[i] = 0
+                u = np.arctan2(px, pz) / two_pi
+                uv[i, 0] = u + 1 if u < 0 else u
+                uv[i, 1] = np.arccos(min(max(py, -1), 1)) / pi
+                normal[i, 0], normal[i, 1], normal[i, 2] = px * inv, py * inv, pz * inv
+            else:
+                t_out[i] = np.inf
+                geom[i] = -1
+                prim[i] = -1
+                uv[i, 0] = uv[i, 1] = 0
+                normal[i, 0] = normal[i, 1] = normal[i, 2] = 0
+
+
+def available() -> bool:
+    return numba is not None
+
+
+def sphere_t(o, d, center, radius, out):
+    _sphere_t(o, d, np.asarray(center, o.dtype), o.dtype.type(radius), out)
+
+
+def sphere_hits(o, d, center, radius, outs):
+    _sphere_hits(o, d, np.asarray(center, o.dtype), o.dtype.type(radius), *outs)
