@@ -21,7 +21,7 @@ def _cmd_devices(args: argparse.Namespace) -> int:
 def _cmd_demo(args: argparse.Namespace) -> int:
     from .demo import run
 
-    run(n_points=args.points, device=args.device)
+    run(n_rays=args.rays, device=args.device)
     return 0
 
 
@@ -33,7 +33,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("devices", help="list the OpenCL devices pyrt can use")
     p.set_defaults(func=_cmd_devices)
     p = sub.add_parser("demo", help="run the main job on the default device")
-    p.add_argument("--points", type=int, default=10_000_000, help="batch size (default 10^7)")
+    p.add_argument("--rays", "--points", dest="rays", type=int, default=10_000_000,
+                   help="batch size (default 10^7; --points is the old name)")
     p.add_argument("--device", default=None, help="cpu, gpu, pocl or PLATFORM:DEVICE")
     p.set_defaults(func=_cmd_demo)
     return parser
