@@ -67,6 +67,24 @@ def _expand(root: Traversable, name: str, seen: set[str], out: list[str]) -> Non
             out.append(line)
 
 
+_assembled: dict = {}
+
+
+def _signature(root: Traversable) -> tuple:
+    """Names, sizes and modification times of the kernel files: a changed file (kernel
+    development) invalidates the assembled text; reading them all again costs milliseconds
+    per query, which small batches would feel."""
+    try:
+        entries = []
+        for folder in (os.fspath(root), os.path.join(os.fspath(root), "common")):
+            with os.scandir(folder) as it:
+                entries += [(e.path, e.stat().st_mtime_ns, e.stat().st_size) for e in it
+                            if e.is_file()]
+        return tuple(sorted(entries))
+    except (TypeError, OSError):  # not a plain folder (a zip): no caching
+        return (object(),)
+
+
 def assemble(*family_names: str) -> str:
     """The full program text for one or more families, headers inlined once.
 
@@ -75,11 +93,16 @@ def assemble(*family_names: str) -> str:
     if not family_names:
         raise ValueError("assemble needs at least one kernel family")
     root = kernel_dir()
-    seen: set[str] = set()
-    lines: list[str] = []
-    for family in family_names:
-        _expand(root, f"{family}.cl", seen, lines)
-    return "\n".join(lines) + "\n"
+    key = (str(root), family_names, _signature(root))
+    text = _assembled.get(key)
+    if text is None:
+        seen: set[str] = set()
+        lines: list[str] = []
+        for family in family_names:
+            _expand(root, f"{family}.cl", seen, lines)
+        text = "\n".join(lines) + "\n"
+        _assembled[key] = text
+    return text
 
 
 def build_options(precision: str) -> list[str]:
