@@ -321,8 +321,11 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
     vec3 n = pyrt_surface(ow, dw, k_safe, hit ? best.type : (idxv)(-1), best.part, best.tl,
                           best.bary, obj_i + 1, obj_r, tri_r, &uv);
     /* a mesh's primitive id is the face index within the mesh */
-    idxv first = pyrt_gather_int(obj_i + 2, k_safe * 4);
-    idxv prim = best.type == PYRT_MESH ? best.part - first : best.part;
+    idxv prim = best.part;
+    if (pyrt_any(best.type == PYRT_MESH)) {
+        idxv first = pyrt_gather_int(obj_i + 2, k_safe * 4);
+        prim = best.type == PYRT_MESH ? best.part - first : best.part;
+    }
     realv t_hit = hit ? best.t : (realv)INFINITY;
     idxv geom = hit ? best.k : (idxv)(-1);
     prim = hit ? prim : (idxv)(-1);

@@ -38,7 +38,7 @@ typedef struct {
     vec3 d;
     wvec3 ow;
     wvec3 dw;
-    widev t0;
+    realv t0; /* a real, so that t0 + t_local rounds once, in real */
 } pyrt_local_ray;
 
 /* A mask that is `b` in every lane. */
@@ -58,18 +58,15 @@ PYRT_FN pyrt_local_ray pyrt_local(wvec3 ow, wvec3 dw, pyrt_frame f, bool xf, mas
     wvec3 c = w3_scale(f.c, pyrt_widen(rc ? (realv)R(1.0) : (realv)R(0.0)));
     /* any t0 will do (the shift is exact in wide); the nearest point keeps o small */
     realv t0 = rc ? v3_dot(v3_sub(v3_of(c), o), d) / v3_dot(d, d) : (realv)R(0.0);
-    lr.t0 = pyrt_widen(t0);
-    lr.ow = w3_sub(w3_madd(ow, lr.t0, dw), c);
+    lr.t0 = t0;
+    lr.ow = w3_sub(w3_madd(ow, pyrt_widen(t0), dw), c);
     lr.dw = dw;
     lr.o = v3_of(lr.ow);
     lr.d = d;
     return lr;
 }
 
-/* The world t of a local t (one rounding). */
-PYRT_FN realv pyrt_world_t(pyrt_local_ray lr, realv t_local)
-{
-    return pyrt_narrow(lr.t0 + pyrt_widen(t_local));
-}
+/* The world t of a local t: one correctly rounded sum of two reals. */
+PYRT_FN realv pyrt_world_t(pyrt_local_ray lr, realv t_local) { return lr.t0 + t_local; }
 
 #endif /* PYRT_RAY_H */
