@@ -21,6 +21,8 @@ test: $(STAMP_TEST) povray
 bench: $(STAMP_TEST)
 	$(PY) -m pip install -q -e '.[test,bench]'
 	$(PY) -m benchmarks.transform
+	$(PY) -m benchmarks.intersect
+	$(PY) -m benchmarks.accuracy
 
 venv: $(PY)
 
