@@ -20,6 +20,7 @@ SCENES = {
     "cone": lambda s: s.add_cone([0, -1, 0], 1.0, [0.2, 1, -0.1], 0.3),
     "disc": lambda s: s.add_disc([0, 0.1, 0], [0.2, 1, 0.3], 1.0, 0.3),
     "triangle": lambda s: s.add_triangle([-1, -0.8, 0.1], [1, -0.5, -0.2], [0.1, 1, 0.3]),
+    "torus": lambda s: s.add_torus(1.0, 0.3),
 }
 
 
@@ -42,7 +43,9 @@ def main(argv=None) -> None:
         add(scene)
         for dt, rel in ((np.float32, 1e-5), (np.float64, 1e-12)):
             o, d = (a.astype(dt) for a in rays(rng, args.rays))
-            ok, (t, g, p, n) = ref.stable_rays(scene.objects, o, d, rel)
+            # the torus can be grazed beyond its first crossing: tangency anywhere counts
+            ok, (t, g, p, n) = ref.stable_rays(scene.objects, o, d, rel,
+                                               same_count=kind == "torus")
             h = scene.cast_rays(origins=o, directions=d, dtype=dt)
             wrong = int(np.sum(h.geometry_ids[ok] != g[ok]))
             both = ok & (g >= 0) & h.hit

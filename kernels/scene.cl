@@ -27,6 +27,7 @@
 #include "cone.cl"
 #include "disc.cl"
 #include "triangle.cl"
+#include "torus.cl"
 #include "common/lanes.h"
 
 #define PYRT_SPHERE 0
@@ -36,6 +37,7 @@
 #define PYRT_CONE 4
 #define PYRT_DISC 5
 #define PYRT_MESH 6
+#define PYRT_TORUS 7
 
 #define PYRT_FLAG_TRANSFORM 1
 
@@ -169,6 +171,7 @@ PYRT_FN void pyrt_analytic_crossings(int type, pyrt_local_ray lr, __global const
     case PYRT_CYLINDER: cylinder_crossings(lr, prm, flags, c); break;
     case PYRT_CONE: cone_crossings(lr, prm, flags, c); break;
     case PYRT_DISC: disc_crossings(lr, prm, flags, c); break;
+    case PYRT_TORUS: torus_crossings(lr, prm, flags, c); break;
     default: break;
     }
 }
@@ -177,7 +180,7 @@ PYRT_FN void pyrt_analytic_crossings(int type, pyrt_local_ray lr, __global const
 PYRT_FN int pyrt_slots(int type)
 {
     return type == PYRT_PLANE || type == PYRT_DISC ? 1
-           : (type == PYRT_CYLINDER || type == PYRT_CONE ? 4 : 2);
+           : (type == PYRT_CYLINDER || type == PYRT_CONE || type == PYRT_TORUS ? 4 : 2);
 }
 
 /* Object k's ray, in its frame: what every epilog starts from. */
@@ -234,7 +237,11 @@ PYRT_FN vec3 pyrt_surface(wvec3 ow, wvec3 dw, idxv k, idxv type, idxv part, real
     PYRT_SURFACE_OF(CYLINDER, cylinder)
     PYRT_SURFACE_OF(CONE, cone)
     PYRT_SURFACE_OF(DISC, disc)
+    PYRT_SURFACE_OF(TORUS, torus)
 #undef PYRT_SURFACE_OF
+    maskv torus = type == PYRT_TORUS;
+    if (pyrt_any(torus))
+        n = v3_select(torus, torus_normal_refined(lr, tl, prm), n);
     maskv mesh = type == PYRT_MESH;
     if (pyrt_any(mesh)) {
         idxv vo = (mesh ? part : (idxv)0) * 9;

@@ -12,7 +12,7 @@ import numpy as np
 
 from .math import _validate
 
-KINDS = ("sphere", "plane", "box", "cylinder", "cone", "disc", "triangle", "mesh")
+KINDS = ("sphere", "plane", "box", "cylinder", "cone", "disc", "torus", "triangle", "mesh")
 
 
 @dataclass(frozen=True, eq=False)

@@ -12,7 +12,8 @@ import numpy as np
 
 from .geometry import Geometry
 
-TYPE_IDS = {"sphere": 0, "plane": 1, "box": 2, "cylinder": 3, "cone": 4, "disc": 5, "mesh": 6}
+TYPE_IDS = {"sphere": 0, "plane": 1, "box": 2, "cylinder": 3, "cone": 4, "disc": 5, "mesh": 6,
+            "torus": 7}
 FLAG_TRANSFORM, FLAG_OPEN = 1, 2
 OBJ_REALS, PRM = 28, 15
 # POV-Ray turns a cone with |rB − rC| < 1e-10 into a cylinder (Compute_Cone_Data)
@@ -49,6 +50,10 @@ def _record(obj: Geometry) -> tuple[int, np.ndarray, list[float], bool]:
         if abs(rb - rc) < CONE_AS_CYLINDER:
             return TYPE_IDS["cylinder"], centre, [*va, height / 2, rb], p["open"]
         return TYPE_IDS[kind], centre, [*va, height / 2, rb, rc], p["open"]
+    if kind == "torus":
+        big, small = p["major_radius"], p["minor_radius"]
+        scale = 2.0 ** np.floor(np.log2(big + small))  # exact scaling (kernels/torus.cl)
+        return TYPE_IDS[kind], np.zeros(3), [big, small, scale, 1.0 / scale], False
     if kind == "disc":
         return (TYPE_IDS[kind], p["center"], [*p["normal"], p["radius"], p["hole_radius"]],
                 False)

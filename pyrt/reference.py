@@ -90,6 +90,60 @@ def _caps(lo, ld, frame, radii, height):
     return out
 
 
+def _torus(o, d, big, small):
+    """The torus's crossings as (t, normal) pairs, one per root slot (NaN where none).
+
+    Another road than kernels/torus.cl's Ferrari: the quartic's roots are the eigenvalues of
+    its companion matrix (LAPACK, float64), each then polished by Newton steps on the
+    polynomial in long double. The ray is first moved to its point nearest the centre and
+    scaled by R + r, so the coefficients are O(1)."""
+    s = big + small
+    dl = np.sqrt(np.sum(d * d, axis=1))
+    u = d / dl[:, None]
+    t0 = -np.sum(o * u, axis=1)
+    oc = (o + t0[:, None] * u) / s
+    R, r = big / s, small / s
+    H = 2 * np.sum(u * oc, axis=1)
+    I = np.sum(oc * oc, axis=1) + R * R - r * r
+    J = 4 * R * R * (u[:, 0] ** 2 + u[:, 2] ** 2)
+    K = 8 * R * R * (u[:, 0] * oc[:, 0] + u[:, 2] * oc[:, 2])
+    L = 4 * R * R * (oc[:, 0] ** 2 + oc[:, 2] ** 2)
+    coeffs = np.stack([2 * H, H * H + 2 * I - J, 2 * H * I - K, I * I - L], axis=1)
+    n = len(o)
+    comp = np.zeros((n, 4, 4))
+    comp[:, 0, :] = -coeffs.astype(np.float64)
+    comp[:, 1, 0] = comp[:, 2, 1] = comp[:, 3, 2] = 1
+    finite = np.all(np.isfinite(comp.reshape(n, -1)), axis=1)
+    comp[~finite] = 0
+    roots = np.linalg.eigvals(comp)
+    out = []
+    for j in range(4):
+        z = roots[:, j]
+        real = finite & (np.abs(z.imag) <= 1e-6 * (1 + np.abs(z.real)))
+        x = z.real.astype(LD)
+        for _ in range(4):
+            f = (((x + coeffs[:, 0]) * x + coeffs[:, 1]) * x + coeffs[:, 2]) * x + coeffs[:, 3]
+            fp = ((4 * x + 3 * coeffs[:, 0]) * x + 2 * coeffs[:, 1]) * x + coeffs[:, 2]
+            x = np.where(fp != 0, x - f / np.where(fp != 0, fp, 1), x)
+        q = oc + x[:, None] * u
+        rho = np.sqrt(q[:, 0] ** 2 + q[:, 2] ** 2)
+        g = (rho - R) ** 2 + q[:, 1] ** 2 - r * r
+        h = (rho + R) ** 2 + q[:, 1] ** 2 - r * r
+        keep = real & (np.abs(g) <= np.abs(h)) & (np.abs(g) < 1e-9)
+        t = np.where(keep, (t0 + x * s) / dl, np.nan)
+        pw = o + t[:, None] * d
+        rw = np.sqrt(pw[:, 0] ** 2 + pw[:, 2] ** 2)
+        k = np.where(rw > 0, big / np.where(rw > 0, rw, 1), 0)
+        normal = np.stack([pw[:, 0] * (1 - k), pw[:, 1], pw[:, 2] * (1 - k)], axis=1)
+        out.append((t, normal))
+    # two eigenvalues polished onto the same root would count it twice: drop the later one
+    for j in range(4):
+        for i in range(j):
+            same = np.abs(out[j][0] - out[i][0]) <= 1e-12 * (1 + np.abs(out[i][0]))
+            out[j] = (np.where(same, np.nan, out[j][0]), out[j][1])
+    return out
+
+
 def _object_crossings(obj: Geometry, o: np.ndarray, d: np.ndarray):
     """(t, part, object-space normal) triples for one object, rays in object space (LD)."""
     p = obj.params
@@ -137,6 +191,9 @@ def _object_crossings(obj: Geometry, o: np.ndarray, d: np.ndarray):
         if not p["open"]:
             for t, part, normal in _caps(lo, ld, frame, radii, LD(height)):
                 _emit(out, idx, t, part, normal)
+    elif obj.kind == "torus":
+        for t, normal in _torus(o, d, LD(p["major_radius"]), LD(p["minor_radius"])):
+            _emit(out, idx, t, 0, normal)
     elif obj.kind == "disc":
         c, nn = p["center"].astype(LD), p["normal"].astype(LD)
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -224,20 +281,29 @@ def count(c: Crossings, n: int, tmin=0.0, tmax=np.inf) -> np.ndarray:
     return np.bincount(c.ray[in_window(c, n, tmin, tmax)], minlength=n).astype(np.int32)
 
 
-def stable_rays(objects: tuple[Geometry, ...], origins, directions, rel: float):
+def stable_rays(objects: tuple[Geometry, ...], origins, directions, rel: float,
+                same_count: bool = False):
     """(mask, closest) where mask marks the rays whose hit/miss, object and part stay the same
     when the direction is nudged by ``rel`` (relative) four ways: the rays not within ``rel``
-    of grazing an edge or silhouette. ``closest`` is :func:`closest` of the unperturbed rays."""
+    of grazing an edge or silhouette. With ``same_count`` the number of crossings ahead
+    (t > 0) must stay the same too, which also leaves out rays that graze a surface beyond
+    their first crossing, or before it on the same object (a torus's tube).
+    ``closest`` is :func:`closest` of the unperturbed rays."""
     o = np.asarray(origins, dtype=np.float64).reshape(-1, 3)
     d = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
     n = len(o)
-    base = closest(crossings(objects, o, d), n)
+    c0 = crossings(objects, o, d)
+    base = closest(c0, n)
+    n0 = count(c0, n)
     e1 = np.cross(d, [0.3, 0.5, 0.7])
     e1 /= np.linalg.norm(e1, axis=1)[:, None]
     e2 = np.cross(d / np.linalg.norm(d, axis=1)[:, None], e1)
     ok = np.ones(n, bool)
     step = np.linalg.norm(d, axis=1)[:, None] * rel
     for e in (e1, -e1, e2, -e2):
-        _, g, p, _ = closest(crossings(objects, o, d + step * e), n)
+        ce = crossings(objects, o, d + step * e)
+        _, g, p, _ = closest(ce, n)
         ok &= (g == base[1]) & (p == base[2])
+        if same_count:
+            ok &= count(ce, n) == n0
     return ok, base

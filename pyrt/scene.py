@@ -107,6 +107,16 @@ class Scene:
                                   "normal": g.unit_vector("normal", normal), "radius": r,
                                   "hole_radius": hole}, transform, name)
 
+    def add_torus(self, major_radius, minor_radius, *, transform=None, name=None) -> int:
+        """POV-Ray ``torus { major_radius, minor_radius }``: centred at the origin, the ring in
+        the x–z plane around the y axis, the points with (√(x² + z²) − R)² + y² = r²; place it
+        with ``transform``. Spindle and horn tori (minor ≥ major) are allowed (the surface is
+        that same set: no inner "lemon")."""
+        major = g.positive("major_radius", major_radius)
+        minor = g.positive("minor_radius", minor_radius)
+        return self._add("torus", {"major_radius": major, "minor_radius": minor}, transform,
+                         name)
+
     def add_triangle(self, a, b, c, *, transform=None, name=None) -> int:
         """POV-Ray ``triangle { a, b, c }``; its geometric normal is (b − a) × (c − a)."""
         pa, pb, pc = g.point("a", a), g.point("b", b), g.point("c", c)

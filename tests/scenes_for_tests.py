@@ -24,13 +24,16 @@ def single(kind: str, transform=None) -> pyrt.Scene:
         "triangle": lambda: s.add_triangle([-1, -0.8, 0.1], [1, -0.5, -0.2], [0.1, 1, 0.3],
                                            transform=transform),
         "mesh": lambda: s.add_mesh(*octahedron(), transform=transform),
+        "torus": lambda: s.add_torus(1.0, 0.3, transform=transform),
+        "thin_torus": lambda: s.add_torus(1.0, 0.02, transform=transform),
+        "spindle_torus": lambda: s.add_torus(0.5, 0.8, transform=transform),
     }[kind]
     add()
     return s
 
 
 KINDS = ["sphere", "plane", "box", "cylinder", "open_cylinder", "cone", "pointed_cone", "disc",
-         "triangle", "mesh"]
+         "triangle", "mesh", "torus", "thin_torus", "spindle_torus"]
 
 
 def octahedron():

@@ -49,6 +49,10 @@ PYRT_FN realv lrec_at(pyrt_lrec q, int i)
     return q.uniform >= 0 ? (realv)(real)q.base[q.uniform + i]
                           : pyrt_narrow(pyrt_gather_wide(q.base + i, q.offset));
 }
+PYRT_FN widev lrec_at_w(pyrt_lrec q, int i)
+{
+    return q.uniform >= 0 ? (widev)q.base[q.uniform + i] : pyrt_gather_wide(q.base + i, q.offset);
+}
 PYRT_FN vec3 lrec_v3(pyrt_lrec q, int i)
 {
     return v3(lrec_at(q, i), lrec_at(q, i + 1), lrec_at(q, i + 2));

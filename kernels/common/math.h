@@ -172,6 +172,16 @@ PYRT_FN wvec3 w3(widev x, widev y, widev z)
 }
 PYRT_FN wvec3 w3_of(vec3 v) { return w3(pyrt_widen(v.x), pyrt_widen(v.y), pyrt_widen(v.z)); }
 PYRT_FN vec3 v3_of(wvec3 v) { return v3(pyrt_narrow(v.x), pyrt_narrow(v.y), pyrt_narrow(v.z)); }
+PYRT_FN widev pyrt_sqrt_w(widev x)
+{
+#if PYRT_LANES == 1
+    return sqrt(x);
+#else
+    widev r;
+    PYRT_FOR_LANES(l) r[l] = __builtin_sqrt(x[l]);
+    return r;
+#endif
+}
 PYRT_FN wvec3 w3_sub(wvec3 a, wvec3 b) { return w3(a.x - b.x, a.y - b.y, a.z - b.z); }
 /* a + s·b */
 PYRT_FN wvec3 w3_madd(wvec3 a, widev s, wvec3 b)

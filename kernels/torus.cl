@@ -1,0 +1,231 @@
+/* torus.cl: POV-Ray `torus { R, r }`: centred at the origin, the ring in the x–z plane, around
+ * the y axis: the points with (√(x² + z²) − R)² + y² = r². Spindle and horn tori (r ≥ R) are
+ * allowed; their surface is that same set (the quartic's other factor, the inner "lemon" with
+ * (√(x² + z²) + R)² + y² = r², is not part of it and its roots are dropped).
+ *
+ * Math: notes 5.2.5 (the quartic in t of the ray o + t·d), solved by Ferrari's method made
+ * robust as ../shared/reference/torus-quartic.md §7 describes:
+ *  1. the local ray (common/ray.h) starts at the point of the line nearest the centre;
+ *  2. space is scaled by the power of two S nearest R + r (exact), and d normalised (so the
+ *     quartic is monic);
+ *  3. the origin is moved to the entry of the bounding sphere |p| = R + r, with
+ *     h = Rb² − |o − (o·d)d|² (no b² − c cancellation); the shift te is kept apart;
+ *  4. coefficients c3 = 2H, c2 = H² + 2I − J, c1 = 2HI − K, c0 = I² − L with H = 2d·o,
+ *     I = |o|² + R² − r², J = 4R²(dx² + dz²), K = 8R²(dx·ox + dz·oz), L = 4R²(ox² + oz²);
+ *  5. depressed (x = y − c3/4): y⁴ + p·y² + q·y + rr;
+ *  6. the largest real root m of the resolvent m³ + p·m² + (p²/4 − rr)·m − q²/8 (trigonometric
+ *     or Cardano form), polished by two Newton steps kept only where |F| decreases;
+ *  7. s = √(2m), u = p/2 + m, v = q/(2s) or ±√(u² − rr), whichever has the smaller backward
+ *     error; β1 = u − v, β2 = u + v, the smaller one replaced by rr/the larger;
+ *  8. y² + s·y + β1 = 0 and y² − s·y + β2 = 0 by the cancellation-free quadratic;
+ *  9. two Newton steps per root on f = g·h (the factored quartic, §5: g = (ρ − R)² + y² − r²,
+ *     h = (ρ + R)² + y² − r²), a step rejected if it moves more than r/2.
+ * Notes 5.2.6 (a torus off the origin): by the transform, never by an expanded polynomial.
+ * Record: reference point 0; parameters: R, r, S, 1/S. Part 0; slots 0..3, the four roots.
+ * Normal: P − Q, Q the point of the ring nearest P. uv: (turn around y from +z toward +x,
+ * turn around the tube from the outer equator toward +y), each in [0, 1).
+ */
+#include "common/hit.h"
+
+/* cos φ for φ in [0, π/3]: 1 + φ²·P(φ²), P fitted like atan's (math.h), < 1 ulp. */
+PYRT_FN realv torus_cos_third(realv x)
+{
+    realv s = x * x;
+#if PYRT_REAL_DOUBLE
+    realv p = (realv)R(-1.1288702544635875e-11);
+    p = p * s + R(2.0874019069122545e-9);
+    p = p * s + R(-2.7557298778879537e-7);
+    p = p * s + R(2.4801587223175679e-5);
+    p = p * s + R(-0.0013888888888745649);
+    p = p * s + R(0.041666666666665685);
+    p = p * s + R(-0.49999999999999999);
+#else
+    realv p = (realv)R(2.4204196990276797e-5);
+    p = p * s + R(-0.0013884810395069572);
+    p = p * s + R(0.041666577389865086);
+    p = p * s + R(-0.49999999694411655);
+#endif
+    return R(1.0) + s * p;
+}
+
+/* ∛x: a power-of-two-exact first guess from the exponent bits, then Halley steps (each
+ * triples the correct digits). */
+PYRT_FN realv torus_cbrt(realv x)
+{
+    realv a = pyrt_fabs(x);
+    /* bits/3 + (bias − bias/3)·2^mantissa: exact for powers of 8, within 26 % elsewhere */
+#if PYRT_REAL_DOUBLE
+    realv y = pyrt_from_bits(pyrt_bits(a) / 3 + (PYRT_MASK_T)0x2AA0000000000000L);
+#else
+    realv y = pyrt_from_bits(pyrt_bits(a) / 3 + (PYRT_MASK_T)0x2A555555);
+#endif
+    for (int i = 0; i < 3; i++) {
+        realv y3 = y * y * y;
+        y = y * (y3 + R(2.0) * a) / (R(2.0) * y3 + a);
+    }
+    y = a > R(0.0) ? y : (realv)R(0.0);
+    return pyrt_copysign(y, x);
+}
+
+/* The largest real root of m³ + a·m² + b·m + c. */
+PYRT_FN realv torus_resolvent(realv a, realv b, realv c)
+{
+    realv a3 = a * (R(1.0) / R(3.0));
+    realv Q = (a * a - R(3.0) * b) * (R(1.0) / R(9.0));
+    realv Rc = (R(2.0) * a * a * a - R(9.0) * a * b + R(27.0) * c) * (R(1.0) / R(54.0));
+    realv Q3 = Q * Q * Q;
+    maskv three = Rc * Rc < Q3;
+    realv sq = pyrt_sqrt(pyrt_max(Q, (realv)R(0.0)));
+    realv ratio = three ? Rc / (sq * Q) : (realv)R(0.0);
+    realv theta = pyrt_acos(ratio);
+    /* largest of the three: −2√Q·cos((θ + 2π)/3) − a/3 = 2√Q·cos((π − θ)/3) − a/3 */
+    realv m_trig = R(2.0) * sq * torus_cos_third((PYRT_PI - theta) * (R(1.0) / R(3.0))) - a3;
+    realv A = -pyrt_copysign(torus_cbrt(pyrt_fabs(Rc) + pyrt_sqrt(pyrt_max(Rc * Rc - Q3,
+                                                                             (realv)R(0.0)))),
+                             Rc);
+    realv m_card = A + (A != R(0.0) ? Q / A : (realv)R(0.0)) - a3;
+    realv m = three ? m_trig : m_card;
+    for (int i = 0; i < 2; i++) {
+        realv f = ((m + a) * m + b) * m + c;
+        realv fp = (R(3.0) * m + R(2.0) * a) * m + b;
+        realv mn = m - f / fp;
+        realv fn = ((mn + a) * mn + b) * mn + c;
+        m = fp != R(0.0) && pyrt_fabs(fn) < pyrt_fabs(f) ? mn : m;
+    }
+    return m;
+}
+
+/* g and h of the factored quartic at o + x·d (d unit), and their derivatives in x. */
+PYRT_FN void torus_factors(vec3 o, vec3 d, real ra, real rt, realv x, realv *g, realv *h,
+                           realv *gp, realv *hp)
+{
+    vec3 p = v3_madd(o, x, d);
+    realv rho = pyrt_sqrt(p.x * p.x + p.z * p.z);
+    realv drho = rho > R(0.0) ? (p.x * d.x + p.z * d.z) / rho : (realv)R(0.0);
+    realv yy = p.y * p.y - rt * rt;
+    *g = (rho - ra) * (rho - ra) + yy;
+    *h = (rho + ra) * (rho + ra) + yy;
+    *gp = R(2.0) * ((rho - ra) * drho + p.y * d.y);
+    *hp = R(2.0) * ((rho + ra) * drho + p.y * d.y);
+}
+
+/* A root x of the quartic made more accurate (two guarded Newton steps on g·h), or NaN where
+ * it belongs to the h factor (the spindle torus's inner surface) or is spurious: rounding can
+ * turn a complex pair of one quadratic factor into two real roots, which lie off the surface
+ * (|g| far above its rounding level, 64·eps·(R + r)² in the scaled units). */
+PYRT_FN realv torus_polish(vec3 o, vec3 d, real ra, real rt, realv x)
+{
+    realv g, h, gp, hp;
+    for (int i = 0; i < 2; i++) {
+        torus_factors(o, d, ra, rt, x, &g, &h, &gp, &hp);
+        realv fp = gp * h + g * hp;
+        realv step = g * h / fp;
+        x = fp != R(0.0) && pyrt_fabs(step) <= R(0.5) * rt ? x - step : x;
+    }
+    torus_factors(o, d, ra, rt, x, &g, &h, &gp, &hp);
+    real rb = ra + rt;
+    maskv on_surface = pyrt_fabs(g) <= R(64.0) * REAL_EPS * rb * rb;
+    return on_surface && pyrt_fabs(g) <= pyrt_fabs(h) ? x : (realv)NAN;
+}
+
+/* The two roots of y² + B·y + C = 0 (cancellation-free), NaN where not real and distinct. */
+PYRT_FN void torus_quadratic(realv B, realv C, realv *y1, realv *y2)
+{
+    realv disc = B * B - R(4.0) * C;
+    realv q = R(-0.5) * (B + pyrt_copysign(pyrt_sqrt(pyrt_max(disc, (realv)R(0.0))), B));
+    maskv ok = disc > R(0.0) && q != R(0.0);
+    *y1 = ok ? q : (realv)NAN;
+    *y2 = ok ? C / q : (realv)NAN;
+}
+
+PYRT_FN void torus_crossings(pyrt_local_ray lr, __global const wide *prm, int flags,
+                             pyrt_crossings *out)
+{
+    real inv_s = (real)prm[3];
+    real ra = (real)prm[0] * inv_s, rt = (real)prm[1] * inv_s, rb = ra + rt;
+    vec3 o = v3_scale(lr.o, inv_s);
+    realv dlen = v3_length(lr.d);
+    vec3 d = v3_scale(lr.d, R(1.0) / dlen);
+    realv len = dlen * inv_s; /* t_local = x / len */
+    /* entry of the bounding sphere */
+    realv b = v3_dot(o, d);
+    vec3 f = v3_madd(o, -b, d);
+    realv hh = rb * rb - v3_dot(f, f);
+    maskv reach = hh > R(0.0);
+    realv te = -b - pyrt_sqrt(pyrt_max(hh, (realv)R(0.0)));
+    vec3 oe = v3_madd(o, te, d);
+    /* the monic quartic in x (the ray from oe) */
+    real R2 = ra * ra;
+    realv H = R(2.0) * v3_dot(d, oe);
+    realv I = v3_dot(oe, oe) + (R2 - rt * rt);
+    realv J = R(4.0) * R2 * (d.x * d.x + d.z * d.z);
+    realv K = R(8.0) * R2 * (d.x * oe.x + d.z * oe.z);
+    realv L = R(4.0) * R2 * (oe.x * oe.x + oe.z * oe.z);
+    realv c3 = R(2.0) * H, c2 = H * H + R(2.0) * I - J, c1 = R(2.0) * H * I - K;
+    realv c0 = I * I - L;
+    /* depressed: x = y − c3/4 */
+    realv sh = R(0.25) * c3, sh2 = sh * sh;
+    realv p = c2 - R(6.0) * sh2;
+    realv q = c1 - R(2.0) * c2 * sh + R(8.0) * sh2 * sh;
+    realv rr = c0 - c1 * sh + c2 * sh2 - R(3.0) * sh2 * sh2;
+    realv m = pyrt_max(torus_resolvent(p, R(0.25) * p * p - rr, R(-0.125) * q * q),
+                       (realv)R(0.0));
+    realv s = pyrt_sqrt(R(2.0) * m);
+    realv u = R(0.5) * p + m;
+    realv v1 = s > R(0.0) ? q / (R(2.0) * s) : (realv)R(0.0);
+    realv v2 = pyrt_copysign(pyrt_sqrt(pyrt_max(u * u - rr, (realv)R(0.0))), q);
+    realv e1 = pyrt_fabs(u * u - v1 * v1 - rr) * pyrt_fabs(q);
+    realv e2 = pyrt_fabs(R(2.0) * s * v2 - q) * pyrt_fabs(rr);
+    realv v = s > R(0.0) && e1 <= e2 ? v1 : v2;
+    realv beta1 = u - v, beta2 = u + v;
+    maskv first_small = pyrt_fabs(beta1) < pyrt_fabs(beta2);
+    beta1 = first_small && beta2 != R(0.0) ? rr / beta2 : beta1;
+    beta2 = !first_small && beta1 != R(0.0) ? rr / beta1 : beta2;
+    realv y0, y1, y2, y3;
+    torus_quadratic(s, beta1, &y0, &y1);
+    torus_quadratic(-s, beta2, &y2, &y3);
+    realv x0 = torus_polish(oe, d, ra, rt, y0 - sh), x1 = torus_polish(oe, d, ra, rt, y1 - sh);
+    realv x2 = torus_polish(oe, d, ra, rt, y2 - sh), x3 = torus_polish(oe, d, ra, rt, y3 - sh);
+    realv none = (realv)NAN;
+    out->t0 = reach ? (te + x0) / len : none;
+    out->t1 = reach ? (te + x1) / len : none;
+    out->t2 = reach ? (te + x2) / len : none;
+    out->t3 = reach ? (te + x3) / len : none;
+}
+
+/* The normal at the crossing of lr at local t `tl`, with the hit point first put back on the
+ * surface by one Newton step on g in `wide` (a thin tube turns a point error δ into a normal
+ * error δ/r: float32 hit points alone give ~2e-5 rad for r = R/50). */
+PYRT_FN vec3 torus_normal_refined(pyrt_local_ray lr, realv tl, pyrt_lrec prm)
+{
+    widev ra = lrec_at_w(prm, 0), rt = lrec_at_w(prm, 1);
+    widev t = pyrt_widen(tl);
+    wvec3 o = lr.ow, d = lr.dw;
+    wvec3 p = w3_madd(o, t, d);
+    widev rho = pyrt_sqrt_w(p.x * p.x + p.z * p.z);
+    widev g = (rho - ra) * (rho - ra) + p.y * p.y - rt * rt;
+    widev gp = (widev)2.0 * ((rho - ra) * (p.x * d.x + p.z * d.z) / rho + p.y * d.y);
+    t = rho > (widev)0.0 && gp != (widev)0.0 ? t - g / gp : t;
+    p = w3_madd(o, t, d);
+    rho = pyrt_sqrt_w(p.x * p.x + p.z * p.z);
+    widev k = rho > (widev)0.0 ? ra / rho : (widev)0.0;
+    return v3_of(w3(p.x - k * p.x, p.y, p.z - k * p.z));
+}
+
+/* p: the hit point relative to the centre, object space. */
+PYRT_FN vec3 torus_normal(vec3 p, idxv part, pyrt_lrec prm)
+{
+    realv ra = lrec_at(prm, 0);
+    realv rho = pyrt_sqrt(p.x * p.x + p.z * p.z);
+    realv k = rho > R(0.0) ? ra / rho : (realv)R(0.0);
+    return v3(p.x - k * p.x, p.y, p.z - k * p.z);
+}
+
+PYRT_FN vec2 torus_uv(vec3 p, idxv part, pyrt_lrec prm)
+{
+    realv ra = lrec_at(prm, 0);
+    realv rho = pyrt_sqrt(p.x * p.x + p.z * p.z);
+    realv u = pyrt_atan2(p.x, p.z) * (R(0.5) / PYRT_PI);
+    realv v = pyrt_atan2(p.y, rho - ra) * (R(0.5) / PYRT_PI);
+    return v2(u < R(0.0) ? u + R(1.0) : u, v < R(0.0) ? v + R(1.0) : v);
+}

@@ -1,0 +1,199 @@
+"""The torus (issue 4): accuracy against pyrt.reference (companion-matrix roots polished in
+long double, another road than the kernel's Ferrari) on the issue's sweep, the hard rays kept
+as exact literals, grazing rays, spindle tori, the ERRATA rows of 5.2.5/5.2.6, bad input."""
+
+import numpy as np
+import pytest
+
+import pyrt
+import pyrt.math as pm
+from pyrt import reference as ref
+
+# (median, 99.9th percentile, max) of the relative error of t: issue 4's table
+BOUNDS = {np.float32: (1e-7, 1e-6, 1e-5), np.float64: (4e-16, 2e-15, 2e-14)}
+
+
+def sweep_rays(rng, n, big, small):
+    """Origins 5 to 500 (R + r) away, aimed into the torus's bounding box."""
+    rb = big + small
+    dist = rng.uniform(5, 500, n) * rb
+    u = rng.normal(size=(n, 3))
+    u /= np.linalg.norm(u, axis=1)[:, None]
+    o = u * dist[:, None]
+    return o, rng.uniform(-1, 1, (n, 3)) * [rb, small, rb] - o
+
+
+@pytest.mark.parametrize("big", [1e-3, 1.0, 1e4], ids=["R=1e-3", "R=1", "R=1e4"])
+@pytest.mark.parametrize("ratio", [0.01, 0.25, 0.9])
+def test_accuracy_sweep_meets_the_issue_bounds(big, ratio, dtype, cd):
+    rng = np.random.default_rng(int(ratio * 100) + int(np.log10(big) + 10))
+    scene = pyrt.Scene()
+    scene.add_torus(big, big * ratio)
+    o, d = (a.astype(dtype) for a in sweep_rays(rng, 1500, big, big * ratio))
+    rel = 1e-5 if dtype == np.float32 else 1e-12
+    # tangency anywhere along the ray (the tube grazed before or after the first crossing)
+    ok, (t_ref, g_ref, _, n_ref) = ref.stable_rays(scene.objects, o, d, rel, same_count=True)
+    assert ok.mean() > 0.9
+    hits = scene.cast_rays(origins=o, directions=d, dtype=dtype, device=cd)
+    np.testing.assert_array_equal(hits.geometry_ids[ok], g_ref[ok])  # no wrong hit/miss
+    both = ok & (g_ref >= 0)
+    assert both.sum() > 50
+    err = np.abs(hits.t_hit[both] - t_ref[both]) / t_ref[both]
+    med, q999, worst = BOUNDS[dtype]
+    assert np.median(err) <= med and np.quantile(err, 0.999) <= q999 and err.max() <= worst, \
+        np.quantile(err, [0.5, 0.999, 1])
+    n = hits.primitive_normals[both].astype(float)
+    angle = np.arctan2(np.linalg.norm(np.cross(n, n_ref[both]), axis=1),
+                       np.einsum("ij,ij->i", n, n_ref[both]))
+    assert np.quantile(angle, 0.999) <= (1e-5 if dtype == np.float32 else 1e-10)
+
+
+def test_all_crossings_are_each_polished(dtype, cd):
+    rng = np.random.default_rng(5)
+    scene = pyrt.Scene()
+    scene.add_torus(1.0, 0.4)
+    o, d = (a.astype(dtype) for a in sweep_rays(rng, 1500, 1.0, 0.4))
+    rel = 1e-5 if dtype == np.float32 else 1e-12
+    ok, _ = ref.stable_rays(scene.objects, o, d, rel, same_count=True)
+    c = ref.crossings(scene.objects, o, d)
+    counts = scene.count_intersections(origins=o, directions=d, dtype=dtype, device=cd)
+    np.testing.assert_array_equal(counts[ok], ref.count(c, len(o))[ok])
+    assert (counts[ok] == 4).sum() > 50 and (counts[ok] == 2).sum() > 50
+    lst = scene.list_intersections(origins=o, directions=d, dtype=dtype, device=cd)
+    tol = 3e-6 if dtype == np.float32 else 1e-14
+    for i in np.flatnonzero(ok & (counts == 4))[:200]:
+        got = lst.t_hit[lst.ray_splits[i]:lst.ray_splits[i + 1]]
+        want = np.sort(c.t[(c.ray == i) & (c.t > 0)])
+        np.testing.assert_allclose(got, want, rtol=tol)
+
+
+# Hard rays as exact literals (origin, direction, expected t by hand or None for a miss,
+# expected crossing count along the whole positive ray). Torus R = 1, r = 0.25 unless noted.
+HARD = [
+    # through the centre in the ring's plane: four crossings at 5 ± 1.25, 5 ± 0.75
+    ((0.0, 0.0, -5.0), (0.0, 0.0, 1.0), 3.75, 4),
+    # along the axis through the hole: a ring torus is missed
+    ((0.0, 5.0, 0.0), (0.0, -1.0, 0.0), None, 0),
+    # just below the top circle (y = r − 1e-4): two shallow chords near x = ±1
+    ((-5.0, 0.2499, 0.0), (1.0, 0.0, 0.0), 5.0 - 1.0 - np.sqrt(0.25**2 - 0.2499**2) * 0 -
+     np.sqrt(2 * 0.25 * 1e-4 - 1e-8) * (1.0), 4),
+    # just above the top circle: a miss
+    ((-5.0, 0.2501, 0.0), (1.0, 0.0, 0.0), None, 0),
+    # just inside the outer equator (z = R + r − 1e-4): one shallow chord
+    ((-5.0, 0.0, 1.2499), (1.0, 0.0, 0.0), 5.0 - np.sqrt(1.25**2 - 1.2499**2), 2),
+    # just outside it: a miss
+    ((-5.0, 0.0, 1.2501), (1.0, 0.0, 0.0), None, 0),
+    # far origin (10^5 sizes), d not unit (t in units of |d|)
+    ((0.0, 0.0, -1.0e5), (0.0, 0.0, 2.0), (1.0e5 - 1.25) / 2, 4),
+    # origin on the surface (outer equator), leaving it inward: the next crossing is at 0.5
+    ((1.25, 0.0, 0.0), (-1.0, 0.0, 0.0), 0.5, 3),
+]
+
+
+@pytest.mark.parametrize("case", range(len(HARD)))
+def test_hard_rays(case, dtype, cd):
+    o, d, t_want, n_want = HARD[case]
+    scene = pyrt.Scene()
+    scene.add_torus(1.0, 0.25)
+    kw = dict(origins=np.array([o]), directions=np.array([d]), dtype=dtype, device=cd)
+    if case == 7:
+        kw["tmin"] = 1e-3  # the origin itself lies on the surface
+    hits = scene.cast_rays(**kw)
+    count = scene.count_intersections(**kw)
+    ref_t, ref_g, _, _ = ref.closest(ref.crossings(scene.objects, kw["origins"],
+                                                   kw["directions"]), 1, kw.get("tmin", 0))
+    if t_want is None:
+        assert not hits.hit[0] and ref_g[0] == -1
+    else:
+        tol = 2e-6 if dtype == np.float32 else 1e-12
+        np.testing.assert_allclose(hits.t_hit[0], ref_t[0], rtol=tol)
+        if case != 2:  # case 2's literal is only approximate (a tangent-region chord)
+            np.testing.assert_allclose(hits.t_hit[0], t_want, rtol=max(tol, 1e-9))
+    assert count[0] == n_want
+
+
+def test_the_celeritas_toroid_case(dtype, cd):
+    """celeritas PR #2451: Toroid(143.0, 113.2, 113.2), a ray from inside the tube in its
+    equatorial plane; naive Ferrari returned 32235.5 instead of 103.849237 (their axis z,
+    ours y: y and z swapped)."""
+    scene = pyrt.Scene()
+    scene.add_torus(143.0, 113.2)
+    o = np.array([[160.371250, -0.000241, -6.351337]])
+    d = np.array([[0.852793, -0.000020, -0.522249]])
+    hits = scene.cast_rays(origins=o, directions=d, dtype=dtype, device=cd)
+    t_ref, _, _, _ = ref.closest(ref.crossings(scene.objects, o, d), 1)
+    np.testing.assert_allclose(hits.t_hit[0], t_ref[0], rtol=1e-6 if dtype == np.float32
+                               else 1e-13)
+    np.testing.assert_allclose(hits.t_hit[0], 103.849237, rtol=1e-6)
+
+
+@pytest.mark.parametrize("offset", [1e-3, 1e-5, 0.0, -1e-5])
+def test_grazing_the_top_circle_reports_hits_near_the_tangent_point(offset, dtype, cd):
+    """A ray along x at height y = r + offset. Its conditioning is √eps-like, so only this is
+    asked: a reported hit lies within a small distance of the tangent points x = ±R, and a
+    clear miss (offset 1e-3) is a miss."""
+    scene = pyrt.Scene()
+    scene.add_torus(1.0, 0.25)
+    o = np.array([[-5.0, 0.25 + offset, 0.0]])
+    d = np.array([[1.0, 0.0, 0.0]])
+    hits = scene.cast_rays(origins=o, directions=d, dtype=dtype, device=cd)
+    if offset >= 1e-3:
+        assert not hits.hit[0]
+    if hits.hit[0]:
+        x = -5.0 + hits.t_hit[0]
+        # below the top, the true crossing is √(2·r·depth) from the tangent point
+        reach = np.sqrt(2 * 0.25 * max(-offset, 0.0))
+        assert abs(abs(x) - 1.0) < reach + (0.01 if dtype == np.float32 else 1e-4)
+
+
+def test_spindle_torus_has_no_inner_lemon(dtype, cd):
+    """R = 0.5, r = 0.8: along the x axis the surface (√(x²+z²) − R)² + y² = r² is met only at
+    x = ±1.3; the quartic's other factor would add phantom crossings at x = ±0.3."""
+    scene = pyrt.Scene()
+    scene.add_torus(0.5, 0.8)
+    o, d = np.array([[-5.0, 0, 0]]), np.array([[1.0, 0, 0]])
+    lst = scene.list_intersections(origins=o, directions=d, dtype=dtype, device=cd)
+    np.testing.assert_allclose(lst.t_hit, [3.7, 6.3], rtol=1e-6)
+    # parallel to the axis at x = 0.05: the apple's dimple region is met where
+    # (0.05 − R)² + y² = r²; the lemon's (0.05 + R)² + y² = r² must not appear
+    lst = scene.list_intersections(origins=[[0.05, 5.0, 0]], directions=[[0, -1.0, 0]],
+                                   dtype=dtype, device=cd)
+    y = np.sqrt(0.8**2 - 0.45**2)
+    np.testing.assert_allclose(lst.t_hit, [5.0 - y, 5.0 + y], rtol=2e-6)
+
+
+def test_errata_5_2_5_non_unit_direction_and_povray_axis(dtype, cd):
+    """G = ‖D‖², not 1 (ERRATA 5.2.5): the same ray with d scaled by 3 gives t / 3. The ring
+    lies in the x–z plane around y, and the normal is P − Q (Q on the ring)."""
+    scene = pyrt.Scene()
+    scene.add_torus(2.0, 0.5)
+    o = np.array([[0.0, 0.0, -6.0], [0.0, 0.0, -6.0], [0.0, 6.0, 2.0]])
+    d = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 3.0], [0.0, -1.0, 0.0]])
+    hits = scene.cast_rays(origins=o, directions=d, dtype=dtype, device=cd)
+    np.testing.assert_allclose(hits.t_hit, [3.5, 3.5 / 3, 5.5], rtol=1e-6)
+    np.testing.assert_allclose(hits.primitive_normals, [[0, 0, -1], [0, 0, -1], [0, 1, 0]],
+                               atol=1e-6)
+
+
+def test_errata_5_2_6_torus_off_the_origin_by_transform(dtype, cd):
+    """Notes 5.2.6 expand a moved torus by hand (with sign errors); pyrt moves the ray into the
+    torus frame instead. A torus rotated upright and moved to (3, 1, 2) is hit where the
+    analytic picture says."""
+    m = pm.povray_transform([{"rotate": [90, 0, 0]}, {"translate": [3, 1, 2]}])
+    scene = pyrt.Scene()
+    scene.add_torus(1.0, 0.2, transform=m)  # now a vertical ring in the x–y plane at z = 2
+    o = np.array([[3.0, 1.0, -5.0], [3.0 + 1.0, 1.0, -5.0], [-5.0, 1.0, 2.0]])
+    d = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
+    hits = scene.cast_rays(origins=o, directions=d, dtype=dtype, device=cd)
+    assert not hits.hit[0]  # through the hole
+    np.testing.assert_allclose(hits.t_hit[1:], [7.0 - 0.2, 8.0 - 1.2], rtol=1e-6)
+
+
+@pytest.mark.parametrize("major, minor, bad", [(0, 0.1, "major_radius"),
+                                               (-1, 0.1, "major_radius"),
+                                               (1, 0, "minor_radius"),
+                                               (float("nan"), 0.1, "major_radius"),
+                                               (1, float("inf"), "minor_radius")])
+def test_invalid_radii_raise_value_error_naming_the_argument(major, minor, bad):
+    with pytest.raises(ValueError, match=bad):
+        pyrt.Scene().add_torus(major, minor)
