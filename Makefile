@@ -22,7 +22,9 @@ bench: $(STAMP_TEST)
 	$(PY) -m pip install -q -e '.[test,bench]'
 	$(PY) -m benchmarks.transform
 	$(PY) -m benchmarks.intersect
+	$(PY) -m benchmarks.torus
 	$(PY) -m benchmarks.accuracy
+	$(PY) -m benchmarks.torus_accuracy
 
 venv: $(PY)
 

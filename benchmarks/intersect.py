@@ -33,6 +33,7 @@ PRIMITIVES = {
     "cone": lambda s: s.add_cone([0, -1, 0], 1.0, [0.1, 1, 0], 0.3),
     "disc": lambda s: s.add_disc([0, 0, 0], [0.2, 1, 0.3], 1.0, 0.2),
     "triangle": lambda s: s.add_triangle([-1, -0.9, 0], [1, -0.8, 0.1], [0, 1, -0.1]),
+    "torus": lambda s: s.add_torus(1.0, 0.25),
 }
 
 

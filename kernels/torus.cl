@@ -18,7 +18,7 @@
  *  7. s = √(2m), u = p/2 + m, v = q/(2s) or ±√(u² − rr), whichever has the smaller backward
  *     error; β1 = u − v, β2 = u + v, the smaller one replaced by rr/the larger;
  *  8. y² + s·y + β1 = 0 and y² − s·y + β2 = 0 by the cancellation-free quadratic;
- *  9. two Newton steps per root on f = g·h (the factored quartic, §5: g = (ρ − R)² + y² − r²,
+ *  9. Newton steps per root on f = g·h (one in float32, two in float64) (the factored quartic, §5: g = (ρ − R)² + y² − r²,
  *     h = (ρ + R)² + y² − r²), a step rejected if it moves more than r/2.
  * Notes 5.2.6 (a torus off the origin): by the transform, never by an expanded polynomial.
  * Record: reference point 0; parameters: R, r, S, 1/S. Part 0; slots 0..3, the four roots.
@@ -109,14 +109,21 @@ PYRT_FN void torus_factors(vec3 o, vec3 d, real ra, real rt, realv x, realv *g, 
     *hp = R(2.0) * ((rho + ra) * drho + p.y * d.y);
 }
 
-/* A root x of the quartic made more accurate (two guarded Newton steps on g·h), or NaN where
+/* Newton steps per root: one is enough for float32 (torus-quartic.md §6); double takes two. */
+#if PYRT_REAL_DOUBLE
+#define PYRT_TORUS_NEWTON 2
+#else
+#define PYRT_TORUS_NEWTON 1
+#endif
+
+/* A root x of the quartic made more accurate (guarded Newton steps on g·h), or NaN where
  * it belongs to the h factor (the spindle torus's inner surface) or is spurious: rounding can
  * turn a complex pair of one quadratic factor into two real roots, which lie off the surface
  * (|g| far above its rounding level, 64·eps·(R + r)² in the scaled units). */
 PYRT_FN realv torus_polish(vec3 o, vec3 d, real ra, real rt, realv x)
 {
     realv g, h, gp, hp;
-    for (int i = 0; i < 2; i++) {
+    for (int i = 0; i < PYRT_TORUS_NEWTON; i++) {
         torus_factors(o, d, ra, rt, x, &g, &h, &gp, &hp);
         realv fp = gp * h + g * hp;
         realv step = g * h / fp;
@@ -152,6 +159,8 @@ PYRT_FN void torus_crossings(pyrt_local_ray lr, __global const wide *prm, int fl
     vec3 f = v3_madd(o, -b, d);
     realv hh = rb * rb - v3_dot(f, f);
     maskv reach = hh > R(0.0);
+    if (!pyrt_any(reach))
+        return; /* every lane misses the bounding sphere */
     realv te = -b - pyrt_sqrt(pyrt_max(hh, (realv)R(0.0)));
     vec3 oe = v3_madd(o, te, d);
     /* the monic quartic in x (the ray from oe) */
