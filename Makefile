@@ -18,7 +18,15 @@ demo: $(STAMP_RUN)
 test: $(STAMP_TEST) povray
 	$(PY) -m pytest $(PYTEST_ARGS)
 
+# The peers in the bench extra: numba, and Open3D (open3d-cpu needs Debian's libusb-1.0-0).
 bench: $(STAMP_TEST)
+	@if ! ldconfig -p 2>/dev/null | grep -q libusb-1.0.so.0; then \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libusb-1.0-0; \
+	  else \
+	    echo "Open3D needs libusb: 'sudo apt-get install libusb-1.0-0' (its benchmark rows are skipped without it)"; \
+	  fi; \
+	fi
 	$(PY) -m pip install -q -e '.[test,bench]'
 	$(PY) -m benchmarks.transform
 	$(PY) -m benchmarks.intersect
