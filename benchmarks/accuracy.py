@@ -31,6 +31,22 @@ def rays(rng, n):
     return o, rng.normal(scale=0.8, size=(n, 3)) - o
 
 
+def error_stats(scene, o, d, dtype, rel: float, same_count: bool = False) -> dict:
+    """Hit/miss disagreements with pyrt.reference on the rays not within `rel` of grazing, and
+    the relative error of t (median, 99.9th percentile, max) and of the normal's angle."""
+    ok, (t, g, _, n) = ref.stable_rays(scene.objects, o, d, rel, same_count=same_count)
+    h = scene.cast_rays(origins=o, directions=d, dtype=dtype)
+    both = ok & (g >= 0) & h.hit
+    err = np.abs(h.t_hit[both] - t[both]) / t[both]
+    ng = h.primitive_normals[both].astype(float)
+    ang = np.arctan2(np.linalg.norm(np.cross(ng, n[both]), axis=1),
+                     np.einsum("ij,ij->i", ng, n[both]))
+    q = np.quantile(err, [0.5, 0.999, 1.0])
+    return {"kept": float(ok.mean()), "wrong": int(np.sum(h.geometry_ids[ok] != g[ok])),
+            "t_median": q[0], "t_999": q[1], "t_max": q[2],
+            "normal_999": float(np.quantile(ang, 0.999)), "hits": int(both.sum())}
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--rays", type=int, default=100_000)
@@ -44,18 +60,10 @@ def main(argv=None) -> None:
         for dt, rel in ((np.float32, 1e-5), (np.float64, 1e-12)):
             o, d = (a.astype(dt) for a in rays(rng, args.rays))
             # the torus can be grazed beyond its first crossing: tangency anywhere counts
-            ok, (t, g, p, n) = ref.stable_rays(scene.objects, o, d, rel,
-                                               same_count=kind == "torus")
-            h = scene.cast_rays(origins=o, directions=d, dtype=dt)
-            wrong = int(np.sum(h.geometry_ids[ok] != g[ok]))
-            both = ok & (g >= 0) & h.hit
-            err = np.abs(h.t_hit[both] - t[both]) / t[both]
-            ng = h.primitive_normals[both].astype(float)
-            ang = np.arctan2(np.linalg.norm(np.cross(ng, n[both]), axis=1),
-                             np.einsum("ij,ij->i", ng, n[both]))
-            q = np.quantile(err, [0.5, 0.999, 1.0])
-            print(f"{kind:10} {np.dtype(dt).name:8} {ok.mean():7.2%} {wrong:5d} {q[0]:9.1e} "
-                  f"{q[1]:9.1e} {q[2]:9.1e} {np.quantile(ang, 0.999):11.1e}")
+            s = error_stats(scene, o, d, dt, rel, same_count=kind == "torus")
+            print(f"{kind:10} {np.dtype(dt).name:8} {s['kept']:7.2%} {s['wrong']:5d} "
+                  f"{s['t_median']:9.1e} {s['t_999']:9.1e} {s['t_max']:9.1e} "
+                  f"{s['normal_999']:11.1e}")
 
 
 if __name__ == "__main__":

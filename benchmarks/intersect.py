@@ -13,7 +13,6 @@ half hit. Figures are medians of R runs; this machine is noisy, so compare ratio
 from __future__ import annotations
 
 import argparse
-import time
 
 import numpy as np
 
@@ -22,6 +21,7 @@ from pyrt import buffers, queries
 from pyrt import reference as ref
 from pyrt.device import get_device
 from pyrt.programs import get_program
+from pyrt.timing import median_seconds
 
 from . import numba_baselines
 
@@ -47,13 +47,7 @@ def make_rays(n: int, dtype, seed: int = 1):
 
 def median_rate(fn, n: int, repeat: int) -> float:
     """Mrays/s: n rays over the median of `repeat` timed calls after one warm-up."""
-    fn()
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return n / float(np.median(times)) / 1e6
+    return n / median_seconds(fn, repeat) / 1e6
 
 
 def hit_outputs(n: int, dt, front: bool = True) -> list[np.ndarray]:

@@ -19,22 +19,24 @@ except ImportError:  # pragma: no cover - exercised where the bench extra is mis
 
 
 if numba is not None:
+    @njit
+    def _sphere_root(ox, oy, oz, dx, dy, dz, r):
+        """The nearest t > 0 of the ray (o relative to the centre), inf on a miss."""
+        a = dx * dx + dy * dy + dz * dz
+        h = dx * ox + dy * oy + dz * oz
+        cc = ox * ox + oy * oy + oz * oz - r * r
+        disc = h * h - a * cc
+        if disc <= 0:
+            return np.inf
+        s = np.sqrt(disc)
+        t1, t2 = (-h - s) / a, (-h + s) / a
+        return t1 if t1 > 0 else (t2 if t2 > 0 else np.inf)
+
     @njit(parallel=True)
     def _sphere_t(o, d, c, r, t_out):
-        one = o.dtype.type(1)
         for i in prange(o.shape[0]):
-            ox, oy, oz = o[i, 0] - c[0], o[i, 1] - c[1], o[i, 2] - c[2]
-            dx, dy, dz = d[i, 0], d[i, 1], d[i, 2]
-            a = dx * dx + dy * dy + dz * dz
-            h = dx * ox + dy * oy + dz * oz
-            cc = ox * ox + oy * oy + oz * oz - r * r
-            disc = h * h - a * cc
-            t = np.inf
-            if disc > 0:
-                s = np.sqrt(disc)
-                t1, t2 = (-h - s) / a, (-h + s) / a
-                t = t1 if t1 > 0 else (t2 if t2 > 0 else np.inf)
-            t_out[i] = t * one
+            t_out[i] = _sphere_root(o[i, 0] - c[0], o[i, 1] - c[1], o[i, 2] - c[2],
+                                    d[i, 0], d[i, 1], d[i, 2], r)
 
     @njit(parallel=True)
     def _sphere_hits(o, d, c, r, t_out, geom, prim, uv, normal):
@@ -43,15 +45,7 @@ if numba is not None:
         for i in prange(o.shape[0]):
             ox, oy, oz = o[i, 0] - c[0], o[i, 1] - c[1], o[i, 2] - c[2]
             dx, dy, dz = d[i, 0], d[i, 1], d[i, 2]
-            a = dx * dx + dy * dy + dz * dz
-            h = dx * ox + dy * oy + dz * oz
-            cc = ox * ox + oy * oy + oz * oz - r * r
-            disc = h * h - a * cc
-            t = np.inf
-            if disc > 0:
-                s = np.sqrt(disc)
-                t1, t2 = (-h - s) / a, (-h + s) / a
-                t = t1 if t1 > 0 else (t2 if t2 > 0 else np.inf)
+            t = _sphere_root(ox, oy, oz, dx, dy, dz, r)
             if t < np.inf:
                 px, py, pz = (ox + t * dx) / r, (oy + t * dy) / r, (oz + t * dz) / r
                 inv = 1 / np.sqrt(px * px + py * py + pz * pz)

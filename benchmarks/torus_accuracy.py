@@ -15,7 +15,8 @@ import argparse
 import numpy as np
 
 import pyrt
-from pyrt import reference as ref
+
+from .accuracy import error_stats
 
 
 def sweep_rays(rng, n, big, small):
@@ -41,19 +42,10 @@ def main(argv=None) -> None:
             scene.add_torus(big, big * ratio)
             o, d = sweep_rays(rng, args.rays, big, big * ratio)
             for dt, rel in ((np.float32, 1e-5), (np.float64, 1e-12)):
-                oo, dd = o.astype(dt), d.astype(dt)
-                ok, (t, g, _, n) = ref.stable_rays(scene.objects, oo, dd, rel, same_count=True)
-                h = scene.cast_rays(origins=oo, directions=dd, dtype=dt)
-                wrong = int(np.sum(h.geometry_ids[ok] != g[ok]))
-                both = ok & (g >= 0) & h.hit
-                err = np.abs(h.t_hit[both] - t[both]) / t[both]
-                ng = h.primitive_normals[both].astype(float)
-                ang = np.arctan2(np.linalg.norm(np.cross(ng, n[both]), axis=1),
-                                 np.einsum("ij,ij->i", ng, n[both]))
-                q = np.quantile(err, [0.5, 0.999, 1.0])
-                print(f"{big:6.0e} {ratio:5} {np.dtype(dt).name:8} {ok.mean():7.2%} {wrong:5d} "
-                      f"{q[0]:9.1e} {q[1]:9.1e} {q[2]:9.1e} {np.quantile(ang, 0.999):11.1e} "
-                      f"{both.sum():6d}", flush=True)
+                s = error_stats(scene, o.astype(dt), d.astype(dt), dt, rel, same_count=True)
+                print(f"{big:6.0e} {ratio:5} {np.dtype(dt).name:8} {s['kept']:7.2%} "
+                      f"{s['wrong']:5d} {s['t_median']:9.1e} {s['t_999']:9.1e} "
+                      f"{s['t_max']:9.1e} {s['normal_999']:11.1e} {s['hits']:6d}", flush=True)
 
 
 if __name__ == "__main__":

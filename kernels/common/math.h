@@ -118,39 +118,24 @@ PYRT_FN vec3 v3_rec(__global const wide *p)
 }
 
 /* ---- per-lane loads and stores --------------------------------------------------------- */
-/* base[index] in each lane (a gather; one load when PYRT_LANES is 1). */
-PYRT_FN realv pyrt_gather(__global const real *base, idxv index)
-{
+/* base[index] in each lane (a gather; one load when PYRT_LANES is 1), for the three element
+ * types a lane carries. */
 #if PYRT_LANES == 1
-    return base[index];
+#define PYRT_DEFINE_GATHER(name, V, E)                                                     \
+    PYRT_FN V name(__global const E *base, idxv index) { return base[index]; }
 #else
-    realv r;
-    PYRT_FOR_LANES(l) r[l] = base[index[l]];
-    return r;
+#define PYRT_DEFINE_GATHER(name, V, E)                                                     \
+    PYRT_FN V name(__global const E *base, idxv index)                                      \
+    {                                                                                      \
+        V r;                                                                               \
+        PYRT_FOR_LANES(l) r[l] = base[index[l]];                                           \
+        return r;                                                                          \
+    }
 #endif
-}
-
-PYRT_FN idxv pyrt_gather_int(__global const int *base, idxv index)
-{
-#if PYRT_LANES == 1
-    return base[index];
-#else
-    idxv r;
-    PYRT_FOR_LANES(l) r[l] = base[index[l]];
-    return r;
-#endif
-}
-
-PYRT_FN widev pyrt_gather_wide(__global const wide *base, idxv index)
-{
-#if PYRT_LANES == 1
-    return base[index];
-#else
-    widev r;
-    PYRT_FOR_LANES(l) r[l] = base[index[l]];
-    return r;
-#endif
-}
+PYRT_DEFINE_GATHER(pyrt_gather, realv, real)
+PYRT_DEFINE_GATHER(pyrt_gather_int, idxv, int)
+PYRT_DEFINE_GATHER(pyrt_gather_wide, widev, wide)
+#undef PYRT_DEFINE_GATHER
 
 PYRT_FN vec3 v3_gather(__global const real *base, idxv index)
 {
