@@ -7,11 +7,22 @@ import pytest
 
 import pyrt
 import pyrt.math as pm
-from benchmarks.torus_accuracy import sweep_rays  # origins 5–500 (R + r) away
 from pyrt import reference as ref
 
 # (median, 99.9th percentile, max) of the relative error of t: issue 4's table
 BOUNDS = {np.float32: (1e-7, 1e-6, 1e-5), np.float64: (4e-16, 2e-15, 2e-14)}
+
+
+def sweep_rays(rng, n, big, small):
+    """Origins 5 to 500 (R + r) away, aimed into the torus's bounding box (the same sweep as
+    benchmarks/torus_accuracy.py; not imported from there: open3d's dependency dash installs
+    a top-level package of that name)."""
+    rb = big + small
+    dist = rng.uniform(5, 500, n) * rb
+    u = rng.normal(size=(n, 3))
+    u /= np.linalg.norm(u, axis=1)[:, None]
+    o = u * dist[:, None]
+    return o, rng.uniform(-1, 1, (n, 3)) * [rb, small, rb] - o
 
 
 @pytest.mark.parametrize("big", [1e-3, 1.0, 1e4], ids=["R=1e-3", "R=1", "R=1e4"])
