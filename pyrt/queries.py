@@ -21,12 +21,13 @@ DEFAULT_CHUNK = 1 << 22
 
 
 def lanes(cd: ComputeDevice, dt: np.dtype) -> int:
-    """Rays per work-item (kernels/common/real.h): a SIMD register's worth on PoCL's CPU
-    driver, whose vectoriser cannot otherwise spread this code over SIMD lanes; one on GPUs."""
+    """Rays per work-item (kernels/common/real.h): a SIMD register's worth of float32 on PoCL's
+    CPU driver, whose vectoriser cannot otherwise spread this code over SIMD lanes; one on
+    GPUs. float64 uses as many lanes as float32 (two registers per value): measured here,
+    16 double lanes ran 25-30 % faster than 8 (sphere and torus)."""
     if not (cd.is_cpu and POCL_PLATFORM_NAME in cd.device.platform.name):
         return 1
-    width = (cd.device.preferred_vector_width_double if dt == np.float64
-             else cd.device.preferred_vector_width_float)
+    width = cd.device.preferred_vector_width_float
     return width if width in (2, 4, 8, 16) else 1
 
 
