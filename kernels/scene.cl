@@ -193,11 +193,11 @@ PYRT_FN pyrt_local_ray pyrt_object_ray(wvec3 ow, wvec3 dw, __global const wide *
     return pyrt_local(ow, dw, pyrt_frame_uniform(rec), xf, PYRT_MASK(recentre));
 }
 
-/* World-space unit normal and uv of each lane's crossing, found again from the ray: object k
+/* World-space unit normal and uv of each lane's crossing at the local point pp: object k
  * (type `type`) at local t `tl` on `part`; for meshes `part` is the global triangle index and
  * bary its (u, v). Lanes may hold different objects: their records are gathered, and only the
  * types present in some lane are evaluated. */
-PYRT_FN vec3 pyrt_surface(wvec3 ow, wvec3 dw, idxv k, idxv type, idxv part, realv tl,
+PYRT_FN vec3 pyrt_surface(wvec3 ow, wvec3 dw, vec3 pp, idxv k, idxv type, idxv part, realv tl,
                           vec2 bary, __global const int *obj_flags, __global const wide *obj_r,
                           __global const real *tri_r, vec2 *uv)
 {
@@ -214,8 +214,11 @@ PYRT_FN vec3 pyrt_surface(wvec3 ow, wvec3 dw, idxv k, idxv type, idxv part, real
         f = pyrt_frame_gather(obj_r, offset);
     }
     maskv recentre = type != PYRT_PLANE && type != PYRT_MESH;
-    pyrt_local_ray lr = pyrt_local(ow, dw, f, xf, recentre);
-    vec3 p = v3_madd(lr.o, tl, lr.d);
+    /* the hit point in the local frame of the loop (planes: world space, see plane.cl) */
+    vec3 p = pp;
+    maskv plane = type == PYRT_PLANE;
+    if (xf && pyrt_any(plane))
+        p = v3_select(plane, pyrt_point_to_object(f, pp), p);
     pyrt_lrec prm;
     prm.base = obj_r + PYRT_PRM;
     prm.offset = offset;
@@ -240,8 +243,10 @@ PYRT_FN vec3 pyrt_surface(wvec3 ow, wvec3 dw, idxv k, idxv type, idxv part, real
     PYRT_SURFACE_OF(TORUS, torus)
 #undef PYRT_SURFACE_OF
     maskv torus = type == PYRT_TORUS;
-    if (pyrt_any(torus))
+    if (pyrt_any(torus)) {
+        pyrt_local_ray lr = pyrt_local(ow, dw, f, xf, recentre);
         n = v3_select(torus, torus_normal_refined(lr, tl, prm), n);
+    }
     maskv mesh = type == PYRT_MESH;
     if (pyrt_any(mesh)) {
         idxv vo = (mesh ? part : (idxv)0) * 9;
@@ -262,14 +267,16 @@ typedef struct {
     idxv type;
     idxv part;  /* part, or the global triangle index */
     vec2 bary;
+    vec3 p;     /* the hit point in the object's local frame */
 } pyrt_best;
 
 /* Keep the crossing where it is nearer. Objects are visited in id order and only a strictly
  * nearer crossing replaces the best, so ties go to the lower geometry id. */
 PYRT_FN void pyrt_offer(pyrt_best *b, realv t, realv tl, int k, int type, idxv part,
-                        vec2 bary, realv t_min)
+                        vec2 bary, realv t_min, pyrt_local_ray lr)
 {
     maskv better = t > t_min && t < b->t;
+    b->p = v3_select(better, v3_madd(lr.o, tl, lr.d), b->p);
     b->t = better ? t : b->t;
     b->tl = better ? tl : b->tl;
     b->k = better ? (idxv)k : b->k;
@@ -293,6 +300,7 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
     best.tl = (realv)R(0.0);
     best.k = best.type = best.part = (idxv)(-1);
     best.bary = v2((realv)R(0.0), (realv)R(0.0));
+    best.p = v3_zero();
     vec2 none = best.bary;
     for (int k = 0; k < n_obj; k++) {
         int type = obj_i[4 * k], flags = obj_i[4 * k + 1];
@@ -305,19 +313,19 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
                 realv u, vv;
                 realv t = triangle_intersect(lr.o, lr.d, v3_uniform(v), v3_uniform(v + 3),
                                              v3_uniform(v + 6), &u, &vv);
-                pyrt_offer(&best, t, t, k, PYRT_MESH, (idxv)f, v2(u, vv), r.t_min);
+                pyrt_offer(&best, t, t, k, PYRT_MESH, (idxv)f, v2(u, vv), r.t_min, lr);
             }
             continue;
         }
         pyrt_crossings c;
         pyrt_analytic_crossings(type, lr, rec + PYRT_PRM, flags, &c);
         int slots = pyrt_slots(type);
-        pyrt_offer(&best, pyrt_world_t(lr, c.t0), c.t0, k, type, c.p0, none, r.t_min);
+        pyrt_offer(&best, pyrt_world_t(lr, c.t0), c.t0, k, type, c.p0, none, r.t_min, lr);
         if (slots > 1)
-            pyrt_offer(&best, pyrt_world_t(lr, c.t1), c.t1, k, type, c.p1, none, r.t_min);
+            pyrt_offer(&best, pyrt_world_t(lr, c.t1), c.t1, k, type, c.p1, none, r.t_min, lr);
         if (slots > 2) {
-            pyrt_offer(&best, pyrt_world_t(lr, c.t2), c.t2, k, type, c.p2, none, r.t_min);
-            pyrt_offer(&best, pyrt_world_t(lr, c.t3), c.t3, k, type, c.p3, none, r.t_min);
+            pyrt_offer(&best, pyrt_world_t(lr, c.t2), c.t2, k, type, c.p2, none, r.t_min, lr);
+            pyrt_offer(&best, pyrt_world_t(lr, c.t3), c.t3, k, type, c.p3, none, r.t_min, lr);
         }
     }
     maskv hit = best.k >= 0 && pyrt_ray_valid(r);
@@ -325,7 +333,7 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
      * object whenever all hits are on one */
     idxv k_safe = hit ? best.k : (idxv)pyrt_reduce_max(hit ? best.k : (idxv)0);
     vec2 uv;
-    vec3 n = pyrt_surface(ow, dw, k_safe, hit ? best.type : (idxv)(-1), best.part, best.tl,
+    vec3 n = pyrt_surface(ow, dw, best.p, k_safe, hit ? best.type : (idxv)(-1), best.part, best.tl,
                           best.bary, obj_i + 1, obj_r, tri_r, &uv);
     /* a mesh's primitive id is the face index within the mesh */
     idxv prim = best.part;
@@ -462,7 +470,7 @@ __kernel void scene_list(PYRT_SCENE_ARGS, __global const long *offsets, __global
                 real t = triangle_intersect(lr.o, lr.d, v3_uniform(v), v3_uniform(v + 3),
                                             v3_uniform(v + 6), &u, &vv);
                 if (pyrt_t_in_window(t, r.t_min, r.t_max)) {
-                    vec3 n = pyrt_surface(ow, dw, k, PYRT_MESH, f, t, v2(u, vv), obj_i + 1, obj_r, tri_r,
+                    vec3 n = pyrt_surface(ow, dw, v3_zero(), k, PYRT_MESH, f, t, v2(u, vv), obj_i + 1, obj_r, tri_r,
                                           &uv);
                     pyrt_list_put(first + count++, t, k, f - f0, n, t_out, geom_out, prim_out,
                                   normal_out);
@@ -477,7 +485,7 @@ __kernel void scene_list(PYRT_SCENE_ARGS, __global const long *offsets, __global
             int part = (int)pyrt_slot_part(&c, j);
             real t = pyrt_world_t(lr, tl);
             if (pyrt_t_in_window(t, r.t_min, r.t_max)) {
-                vec3 n = pyrt_surface(ow, dw, k, type, part, tl, none, obj_i + 1, obj_r,
+                vec3 n = pyrt_surface(ow, dw, v3_madd(lr.o, tl, lr.d), k, type, part, tl, none, obj_i + 1, obj_r,
                                       tri_r, &uv);
                 pyrt_list_put(first + count++, t, k, part, n, t_out, geom_out, prim_out,
                               normal_out);

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import pyrt
+import pyrt.math as pm
 from pyrt import reference as ref
 from scenes_for_tests import KINDS, TRANSFORM, octahedron, random_rays, single
 
@@ -344,3 +345,21 @@ def test_scene_pickles_without_device_state(cd):
     b = s2.cast_rays(origins=[0, 0, -5], directions=[[0, 0, 1]], device=cd)
     assert a.t_hit[0] == b.t_hit[0]
     assert s2.add_sphere([0, 0, 0], 1) == 1
+
+
+def test_plane_uv_is_measured_in_object_space_under_a_transform(dtype, cd):
+    """The plane is met in world space (plane.cl); its uv must still be the hit point's object-
+    space coordinates along the plane's fixed frame (u = N̂ × x̂ normalised, v = N̂ × u)."""
+    m = pm.povray_transform([{"rotate": [20, 30, 0]}, {"translate": [1, 2, 3]}])
+    scene = pyrt.Scene()
+    scene.add_plane([0, 1, 0], 0.5, transform=m)
+    o = np.array([[0.3, 8, 0.1], [1, 9, -2]])
+    d = np.array([[0.1, -1, 0.2], [-0.2, -1, 0.1]])
+    hits = scene.cast_rays(origins=o, directions=d, dtype=dtype, device=cd)
+    p = o + hits.t_hit[:, None].astype(float) * d
+    inv = np.linalg.inv(m)
+    p_obj = p @ inv[:3, :3].T + inv[:3, 3]
+    u = np.cross([0, 1, 0], [1, 0, 0])
+    v = np.cross([0, 1, 0], u)
+    np.testing.assert_allclose(hits.primitive_uvs, np.stack([p_obj @ u, p_obj @ v], axis=1),
+                               rtol=1e-5 if dtype == np.float32 else 1e-12, atol=1e-6)

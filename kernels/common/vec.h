@@ -71,6 +71,13 @@ PYRT_FN wvec3 pyrt_xform_dir_w(pyrt_frame f, wvec3 v)
     return w3(w3_dot(f.r0, v), w3_dot(f.r1, v), w3_dot(f.r2, v));
 }
 
+/* A·p + t in real: a world point in object space (only where rounding to real is harmless). */
+PYRT_FN vec3 pyrt_point_to_object(pyrt_frame f, vec3 p)
+{
+    vec3 r0 = v3_of(f.r0), r1 = v3_of(f.r1), r2 = v3_of(f.r2), t = v3_of(f.t);
+    return v3(v3_dot(r0, p) + t.x, v3_dot(r1, p) + t.y, v3_dot(r2, p) + t.z);
+}
+
 /* Aᵀ·n: world_from_object's inverse transpose, which carries object-space normals to world
  * space. */
 PYRT_FN vec3 pyrt_xform_normal_to_world(pyrt_frame f, vec3 n)
