@@ -179,6 +179,10 @@ def main(argv=None) -> None:
           f"({verdict(kernel >= 0.7 * stream)})")
     print(f"  every primitive >= 5x the numpy reference: worst {worst_ref_ratio:.0f}x "
           f"({verdict(worst_ref_ratio >= 5)})")
+    from . import torus  # the torus section of issue 4, side by side in the same run
+    m = max(1 << 16, n // 4)
+    print(f"\ntorus (R = 1, r = 0.25), {m} rays aimed at its bounding box:")
+    torus.report(m, repeat)
 
 
 if __name__ == "__main__":

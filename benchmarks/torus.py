@@ -1,4 +1,5 @@
-"""``python -m benchmarks.torus [--quick]``: torus throughput (issue 4), baselines in one run.
+"""``python -m benchmarks.torus [--quick]``: torus throughput (issue 4), baselines in one run
+(``python -m benchmarks.intersect`` runs the same section after its own table).
 
 pyrt's torus (kernel time and end to end) against: pyrt's sphere on the same rays; numba
 ``prange`` with a textbook closed-form quartic (float64, and float32 with its error); Open3D's
@@ -31,10 +32,18 @@ def torus_rays(n: int, dtype, seed: int = 4):
 
 
 def t_error(t, t_ref):
+    """(wrong hit/miss, 99.9th percentile and max of the relative t error)."""
     both = np.isfinite(t) & np.isfinite(t_ref)
     wrong = int(np.sum(np.isfinite(t) != np.isfinite(t_ref)))
     err = np.abs(t[both] - t_ref[both]) / t_ref[both]
     return wrong, float(np.quantile(err, 0.999)), float(err.max())
+
+
+def distance_error_in_r(t, t_ref, d):
+    """The largest |Δt|·|d| over rays that both hit, in units of the tube radius r."""
+    both = np.isfinite(t) & np.isfinite(t_ref)
+    return float(np.max(np.abs(t[both] - t_ref[both]) * np.linalg.norm(d[both], axis=1))
+                 / SMALL)
 
 
 def open3d_rates(o, d, repeat, t_ref_sample, m):
@@ -57,7 +66,8 @@ def open3d_rates(o, d, repeat, t_ref_sample, m):
             return scene.cast_rays(o3d.core.Tensor(rays))["t_hit"].numpy()
         rate = median_rate(run, len(o), repeat)
         t = run()[:m].astype(np.float64)
-        rows.append((f"{radial}x{tubular}", rate, t_error(t, t_ref_sample)))
+        rows.append((f"{radial}x{tubular}", rate, t_error(t, t_ref_sample),
+                     distance_error_in_r(t, t_ref_sample, d[:m].astype(np.float64))))
     return rows
 
 
@@ -69,6 +79,11 @@ def main(argv=None) -> None:
     n = 1 << 18 if args.quick else 1 << 20
     repeat = 3 if args.quick else 5
     print(f"{n} rays, median of {repeat}; Mrays/s")
+    report(n, repeat)
+
+
+def report(n: int, repeat: int) -> None:
+    """The torus comparisons and issue 4's targets (also run by benchmarks.intersect)."""
     torus, sphere = pyrt.Scene(), pyrt.Scene()
     torus.add_torus(BIG, SMALL)
     sphere.add_sphere([0, 0, 0], BIG + SMALL)
@@ -102,10 +117,10 @@ def main(argv=None) -> None:
     if isinstance(o3, str):
         print(f"  {o3}")
     else:
-        for label, rate, (wrong, q, worst) in o3:
+        for label, rate, (wrong, q, worst), in_r in o3:
             print(f"  open3d RaycastingScene, torus {label}: {rate:.1f} (pyrt float32 / open3d "
-                  f"{k32 / rate:.2f}); t rel. error 99.9% {q:.1e}, max {worst:.1e}, wrong "
-                  f"hit/miss {wrong} of {m}")
+                  f"{k32 / rate:.2f}); t rel. error 99.9% {q:.1e}, max {worst:.1e} "
+                  f"({in_r:.1%} of r), wrong hit/miss {wrong} of {m}")
     print("\nissue 4 targets:")
     print(f"  torus float32 >= 0.4x sphere float32: {k32 / s32:.2f}x "
           f"({'met' if k32 >= 0.4 * s32 else 'NOT met'})")
@@ -114,7 +129,7 @@ def main(argv=None) -> None:
         print(f"  torus float64 >= 3x numba float64: {k64 / nb64:.2f}x "
               f"({'met' if k64 >= 3 * nb64 else 'NOT met'})")
     if not isinstance(o3, str):
-        worst_ratio = min(k32 / rate for _, rate, _ in o3)
+        worst_ratio = min(k32 / rate for _, rate, _, _ in o3)
         print(f"  torus float32 >= 2x open3d: {worst_ratio:.2f}x at worst "
               f"({'met' if worst_ratio >= 2 else 'NOT met'})")
 

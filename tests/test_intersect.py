@@ -363,3 +363,39 @@ def test_plane_uv_is_measured_in_object_space_under_a_transform(dtype, cd):
     v = np.cross([0, 1, 0], u)
     np.testing.assert_allclose(hits.primitive_uvs, np.stack([p_obj @ u, p_obj @ v], axis=1),
                                rtol=1e-5 if dtype == np.float32 else 1e-12, atol=1e-6)
+
+
+# Grazing rays from 50 sizes away: a ray passing inside a silhouette by a relative δ must hit,
+# outside by δ must miss (δ = 1e-4 in float32, 1e-10 in float64, well above each precision's
+# rounding of the far origin after the kernels move it next to the object).
+GRAZE = {
+    # kind: (add, origin(offset), direction): the ray is inside for offset < 0
+    "sphere": (lambda s: s.add_sphere([0.1, -0.2, 0.3], 1.0),
+               lambda e: [-49.9, -0.2 + 1.0 + e, 0.3], [1.0, 0, 0]),
+    "cylinder": (lambda s: s.add_cylinder([0, -1, 0], [0, 1, 0], 0.6),
+                 lambda e: [-50.0, 0.0, 0.6 + 0.6 * e], [1.0, 0, 0]),
+    "cone": (lambda s: s.add_cone([0, -1, 0], 1.0, [0, 1, 0], 0.3),
+             lambda e: [-50.0, 0.0, 0.65 + 0.65 * e], [1.0, 0, 0]),
+    "box": (lambda s: s.add_box([-1, -1, -1], [1, 1, 1]),
+            lambda e: [-50.0, 1.0 + e, 0.2], [1.0, 0, 0]),
+    "disc": (lambda s: s.add_disc([0, 0, 0], [0, 1, 0], 1.0),
+             lambda e: [1.0 + e, 50.0, 0.0], [0, -1.0, 0]),
+    "torus": (lambda s: s.add_torus(1.0, 0.25),
+              lambda e: [-50.0, 0.0, 1.25 + 1.25 * e], [1.0, 0, 0]),
+}
+
+
+@pytest.mark.parametrize("kind", sorted(GRAZE))
+def test_grazing_rays_hit_just_inside_and_miss_just_outside(kind, dtype, cd):
+    add, origin, direction = GRAZE[kind]
+    scene = pyrt.Scene()
+    add(scene)
+    delta = 1e-4 if dtype == np.float32 else 1e-10
+    o = np.array([origin(-delta), origin(delta), origin(-10 * delta), origin(10 * delta)])
+    d = np.array([direction] * 4)
+    hits = scene.cast_rays(origins=o, directions=d, dtype=dtype, device=cd)
+    assert list(hits.hit) == [True, False, True, False]
+    t_ref, _, _, _ = ref.closest(ref.crossings(scene.objects, o, d), 4)
+    # the crossing of a grazing ray is ill-conditioned (√δ): compare loosely, but it must be
+    # the same crossing
+    np.testing.assert_allclose(hits.t_hit[[0, 2]], t_ref[[0, 2]], rtol=1e-3)

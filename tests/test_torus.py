@@ -199,3 +199,24 @@ def test_errata_5_2_6_torus_off_the_origin_by_transform(dtype, cd):
 def test_invalid_radii_raise_value_error_naming_the_argument(major, minor, bad):
     with pytest.raises(ValueError, match=bad):
         pyrt.Scene().add_torus(major, minor)
+
+
+def test_graze_before_a_short_chord_thin_torus(dtype, cd):
+    """Met while testing: R = 1e-3, r = 1e-5, a far ray that first passes within rounding of
+    the tube (a float32 near-tangency) and then cuts a short chord at t ≈ 1.00072. float64
+    must find exactly the chord; float32 may also report the graze, but then as a pair of
+    crossings close together just before it."""
+    scene = pyrt.Scene()
+    scene.add_torus(1e-3, 1e-5)
+    o = np.array([[0.032221053, -0.0009392723, -0.3255451]], np.float32).astype(dtype)
+    d = np.array([[-0.032917496, 0.00093289994, 0.3259917]], np.float32).astype(dtype)
+    lst = scene.list_intersections(origins=o, directions=d, dtype=dtype, device=cd)
+    t_ref = np.sort(ref.crossings(scene.objects, o, d).t)
+    np.testing.assert_allclose(t_ref, [1.00072171, 1.00078775], rtol=1e-7)
+    if dtype == np.float64:
+        np.testing.assert_allclose(lst.t_hit, t_ref, rtol=1e-13)
+    else:
+        np.testing.assert_allclose(lst.t_hit[-2:], t_ref, rtol=1e-6)
+        assert len(lst.t_hit) in (2, 4)
+        if len(lst.t_hit) == 4:
+            assert abs(lst.t_hit[1] - lst.t_hit[0]) < 1e-5
