@@ -56,13 +56,19 @@ def hit_outputs(n: int, dt, front: bool = True) -> list[np.ndarray]:
     return outs + [np.empty(n, np.uint8)] if front else outs
 
 
-def pyrt_rates(scene, o, d, repeat):
+def pyrt_rates(scene, o, d, repeat, surface: bool = True):
+    """(kernel, end to end) Mrays/s of cast_rays; surface=False: t and ids only."""
     n, dt = len(o), o.dtype
     job = queries._Launch(scene, None, o, d, 0.0, np.inf, dt, None, None)
     outs = hit_outputs(n, dt)
-    kernel = median_rate(lambda: [job.run("scene_closest_hit", s, e, [a[s:e] for a in outs])
-                                  for s, e in job.chunks()], n, repeat)
-    e2e = median_rate(lambda: scene.cast_rays(origins=o, directions=d, dtype=dt), n, repeat)
+    flag = [np.int32(int(surface))]
+
+    def launch():
+        for s, e in job.chunks():
+            job.run("scene_closest_hit", s, e, [a[s:e] for a in outs], tail=flag)
+    kernel = median_rate(launch, n, repeat)
+    e2e = median_rate(lambda: scene.cast_rays(origins=o, directions=d, dtype=dt,
+                                              surface=surface), n, repeat)
     return kernel, e2e
 
 
@@ -87,16 +93,16 @@ def numpy_lean_sphere_rate(o, d, repeat):
     return median_rate(run, len(o), repeat)
 
 
-def streaming_rate(o, d, repeat):
+def streaming_rate(o, d, repeat, ids_only: bool = False):
     cd = get_device(None)
     dt = o.dtype
     precision = "float64" if dt == np.float64 else "float32"
     lanes = queries.lanes(cd, dt)
     program = get_program(cd, "streaming", precision,
                           ("-D", f"PYRT_HAS_FP64={int(cd.has_fp64)}", "-D", f"PYRT_LANES={lanes}"))
-    kernel = program.kernel("stream_hits")
+    kernel = program.kernel("stream_ids" if ids_only else "stream_hits")
     n = len(o)
-    outs = hit_outputs(n, dt, front=False)
+    outs = hit_outputs(n, dt, front=False)[:3 if ids_only else 5]
 
     def run():
         ins = [buffers.input_buffer(cd, a) for a in (o, d)]
@@ -150,33 +156,36 @@ def main(argv=None) -> None:
             print(f"{kind:9} {np.dtype(dt).name:7} {kernel:8.1f} {e2e:8.1f} {numpy_ref:9.2f} "
                   f"{kernel / numpy_ref:9.0f}x", flush=True)
             if kind == "sphere":
-                sphere[np.dtype(dt).name] = (kernel, e2e, o, d)
-    print("\nsphere baselines (same rays):")
-    print(f"{'dtype':7} {'pyrt kernel':>11} {'pyrt e2e':>9} {'numba t':>8} {'numba hits':>10} "
-          f"{'numpy f32 t':>11} {'streaming':>9}")
-    for name, (kernel, e2e, o, d) in sphere.items():
+                lean = pyrt_rates(scene, o, d, repeat, surface=False)
+                sphere[np.dtype(dt).name] = (kernel, e2e, o, d, lean)
+    print("\nsphere baselines (same rays); pyrt 't, ids' is cast_rays(surface=False):")
+    print(f"{'dtype':7} {'kernel':>7} {'e2e':>6} {'t,ids k':>8} {'t,ids e2e':>9} "
+          f"{'numba t':>8} {'numba hits':>10} {'numpy f32 t':>11} {'streaming':>9} {'str. ids':>9}")
+    for name, (kernel, e2e, o, d, (lean_k, lean_e)) in sphere.items():
         nb = numba_rates(o, d, repeat)
         lean = numpy_lean_sphere_rate(o, d, repeat)
         stream = streaming_rate(o, d, repeat)
+        stream_ids = streaming_rate(o, d, repeat, ids_only=True)
         nb_t, nb_hits = nb if nb else (float("nan"), float("nan"))
-        print(f"{name:7} {kernel:11.1f} {e2e:9.1f} {nb_t:8.1f} {nb_hits:10.1f} {lean:11.1f} "
-              f"{stream:9.1f}", flush=True)
+        print(f"{name:7} {kernel:7.1f} {e2e:6.1f} {lean_k:8.1f} {lean_e:9.1f} {nb_t:8.1f} "
+              f"{nb_hits:10.1f} {lean:11.1f} {stream:9.1f} {stream_ids:9.1f}", flush=True)
         if name == "float32":
-            f32 = (kernel, e2e, nb, stream)
-    kernel, e2e, nb, stream = f32
-    print("\nissue 3 targets (sphere, float32):")
+            f32 = (kernel, e2e, lean_k, lean_e, nb, stream, stream_ids)
+    kernel, e2e, lean_k, lean_e, nb, stream, stream_ids = f32
+    print("\nissue 3 targets (sphere, float32), like for like:")
     if nb:
         nb_t, nb_hits = nb
-        print(f"  kernel >= 1.5x numba: {kernel / nb_t:.2f}x numba t-only "
-              f"({verdict(kernel >= 1.5 * nb_t)}), {kernel / nb_hits:.2f}x numba with the same "
-              f"outputs ({verdict(kernel >= 1.5 * nb_hits)})")
-        print(f"  end to end >= 1.0x numba: {e2e / nb_t:.2f}x t-only "
-              f"({verdict(e2e >= nb_t)}), {e2e / nb_hits:.2f}x same outputs "
+        print(f"  kernel >= 1.5x numba: t and ids {lean_k / nb_t:.2f}x numba t-only "
+              f"({verdict(lean_k >= 1.5 * nb_t)}); every output {kernel / nb_hits:.2f}x numba "
+              f"with the same outputs ({verdict(kernel >= 1.5 * nb_hits)})")
+        print(f"  end to end >= 1.0x numba: t and ids {lean_e / nb_t:.2f}x "
+              f"({verdict(lean_e >= nb_t)}); every output {e2e / nb_hits:.2f}x "
               f"({verdict(e2e >= nb_hits)})")
     else:
         print("  numba: not installed (pip install 'pyrt-opencl[bench]'); numba ratios skipped")
-    print(f"  kernel >= 0.7x streaming ceiling: {kernel / stream:.2f}x "
-          f"({verdict(kernel >= 0.7 * stream)})")
+    print(f"  kernel >= 0.7x its streaming ceiling (the same bytes in and out): every output "
+          f"{kernel / stream:.2f}x ({verdict(kernel >= 0.7 * stream)}); t and ids "
+          f"{lean_k / stream_ids:.2f}x ({verdict(lean_k >= 0.7 * stream_ids)})")
     print(f"  every primitive >= 5x the numpy reference: worst {worst_ref_ratio:.0f}x "
           f"({verdict(worst_ref_ratio >= 5)})")
     from . import torus  # the torus section of issue 4, side by side in the same run

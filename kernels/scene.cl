@@ -287,10 +287,12 @@ PYRT_FN void pyrt_offer(pyrt_best *b, realv t, realv tl, int k, int type, idxv p
 
 /* Outputs: t (n) real, INFINITY on a miss; geom (n) int, −1; prim (n) int, −1; uv (n, 2) real;
  * normal (n, 3) real, world space, unit, outward (not flipped toward the ray), 0 on a miss;
- * front (n) uchar, 1 where dot(d, normal) < 0. */
+ * front (n) uchar, 1 where dot(d, normal) < 0. With with_surface = 0 only t, geom and prim are
+ * written (the others may be 1-element dummies). */
 __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global int *geom_out,
                                 __global int *prim_out, __global real *uv_out,
-                                __global real *normal_out, __global uchar *front_out)
+                                __global real *normal_out, __global uchar *front_out,
+                                const int with_surface)
 {
     size_t w = get_global_id(0);
     pyrt_ray r = PYRT_LOAD_RAYS(w);
@@ -332,9 +334,6 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
     /* lanes that missed take a lane that hit's object, so that the surface stage sees one
      * object whenever all hits are on one */
     idxv k_safe = hit ? best.k : (idxv)pyrt_reduce_max(hit ? best.k : (idxv)0);
-    vec2 uv;
-    vec3 n = pyrt_surface(ow, dw, best.p, k_safe, hit ? best.type : (idxv)(-1), best.part, best.tl,
-                          best.bary, obj_i + 1, obj_r, tri_r, &uv);
     /* a mesh's primitive id is the face index within the mesh */
     idxv prim = best.part;
     if (pyrt_any(best.type == PYRT_MESH)) {
@@ -344,14 +343,25 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
     realv t_hit = hit ? best.t : (realv)INFINITY;
     idxv geom = hit ? best.k : (idxv)(-1);
     prim = hit ? prim : (idxv)(-1);
+    PYRT_STORE_LANES(w, {
+        t_out[i] = PYRT_AT(t_hit);
+        geom_out[i] = (int)PYRT_AT(geom);
+        prim_out[i] = (int)PYRT_AT(prim);
+    }, {
+        pyrt_store_block(t_hit, t_out + i0);
+        pyrt_store_int_block(geom, geom_out + i0);
+        pyrt_store_int_block(prim, prim_out + i0);
+    })
+    if (!with_surface)
+        return; /* t and ids only (cast_rays(surface=False)); the outputs below are unused */
+    vec2 uv;
+    vec3 n = pyrt_surface(ow, dw, best.p, k_safe, hit ? best.type : (idxv)(-1), best.part, best.tl,
+                          best.bary, obj_i + 1, obj_r, tri_r, &uv);
     realv zero = (realv)R(0.0);
     realv u = hit ? uv.u : zero, v = hit ? uv.v : zero;
     n = v3_select(hit, n, v3_zero());
     idxv front = v3_dot(r.d, n) < R(0.0) ? (idxv)1 : (idxv)0;
     PYRT_STORE_LANES(w, {
-        t_out[i] = PYRT_AT(t_hit);
-        geom_out[i] = (int)PYRT_AT(geom);
-        prim_out[i] = (int)PYRT_AT(prim);
         uv_out[2 * i] = PYRT_AT(u);
         uv_out[2 * i + 1] = PYRT_AT(v);
         normal_out[3 * i] = PYRT_AT(n.x);
@@ -359,9 +369,6 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
         normal_out[3 * i + 2] = PYRT_AT(n.z);
         front_out[i] = (uchar)PYRT_AT(front);
     }, {
-        pyrt_store_block(t_hit, t_out + i0);
-        pyrt_store_int_block(geom, geom_out + i0);
-        pyrt_store_int_block(prim, prim_out + i0);
         pyrt_store2_block(u, v, uv_out + 2 * i0);
         pyrt_store3_block(n, normal_out + 3 * i0);
         pyrt_store_uchar_block(front, front_out + i0);

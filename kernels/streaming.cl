@@ -38,3 +38,29 @@ __kernel void stream_hits(__global const real *ray_o, __global const real *ray_d
         }
     }
 }
+
+/* The same for cast_rays(surface=False): origins and directions in, t and the two ids out. */
+__kernel void stream_ids(__global const real *ray_o, __global const real *ray_d,
+                         __global real *t_out, __global int *geom_out, __global int *prim_out,
+                         const ulong n_rays)
+{
+    size_t w = get_global_id(0);
+#if PYRT_BLOCKS
+    if ((w + 1) * PYRT_LANES <= n_rays) {
+        size_t i0 = w * PYRT_LANES;
+        vec3 o = pyrt_load3_block(ray_o + 3 * i0), d = pyrt_load3_block(ray_d + 3 * i0);
+        pyrt_store_block(o.x + d.x, t_out + i0);
+        pyrt_store_int_block((idxv)0, geom_out + i0);
+        pyrt_store_int_block((idxv)0, prim_out + i0);
+        return;
+    }
+#endif
+    for (int l = 0; l < PYRT_LANES; l++) {
+        size_t i = w * PYRT_LANES + l;
+        if (i < n_rays) {
+            t_out[i] = ray_o[3 * i] + ray_d[3 * i];
+            geom_out[i] = 0;
+            prim_out[i] = 0;
+        }
+    }
+}

@@ -29,7 +29,10 @@ class _Result(Mapping):
         try:
             return self._data[key]
         except KeyError:
-            raise AttributeError(f"{type(self).__name__} has no field {key!r}") from None
+            raise AttributeError(self._missing(key)) from None
+
+    def _missing(self, key: str) -> str:
+        return f"{type(self).__name__} has no field {key!r}"
 
     def __setattr__(self, key, value):
         raise AttributeError(f"{type(self).__name__} is read-only")
@@ -53,7 +56,29 @@ class Hits(_Result):
     - ``primitive_normals`` (S, 3): unit, world space, geometric, outward, not flipped toward
       the ray; 0 on a miss;
     - ``front_face`` (S) bool: ``dot(d, n) < 0`` (False on a miss).
+
+    ``cast_rays(..., surface=False)`` computes only the first four (about twice as fast for the
+    sphere); asking for the others then raises an error that says so.
     """
+
+    __slots__ = ("_surface",)
+    SURFACE_KEYS = ("primitive_uvs", "primitive_normals", "front_face")
+
+    def __init__(self, data: dict[str, np.ndarray], surface: bool = True) -> None:
+        super().__init__(data)
+        object.__setattr__(self, "_surface", surface)
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        try:
+            return self._data[key]
+        except KeyError:
+            raise KeyError(self._missing(key)) from None
+
+    def _missing(self, key: str) -> str:
+        if key in self.SURFACE_KEYS and not self._surface:
+            return (f"{key} was not computed: cast_rays(..., surface=False) returns t_hit, hit, "
+                    "geometry_ids and primitive_ids only (use surface=True)")
+        return f"Hits has no field {key!r}"
 
 
 class Intersections(_Result):

@@ -95,38 +95,42 @@ class _Launch:
         return args
 
     def run(self, name: str, start: int, stop: int, outputs: list[np.ndarray], extra=(),
-            n_lanes: int | None = None) -> None:
+            n_lanes: int | None = None, tail=()) -> None:
         n_lanes = self.lanes if n_lanes is None else n_lanes
         out_bufs = [buffers.output_buffer(self.cd, o) for o in outputs]
         knl = self.program(n_lanes).kernel(name)
         items = -(-(stop - start) // n_lanes)
         knl(self.cd.queue, (buffers.global_size(items, LOCAL_SIZE),), (LOCAL_SIZE,),
-            *self.ray_args(start, stop), *extra, *out_bufs)
+            *self.ray_args(start, stop), *extra, *out_bufs, *tail)
         for buf, arr in zip(out_bufs, outputs):
             buffers.read_back(self.cd, buf, arr)
 
 
-def cast_rays(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size) -> Hits:
+def cast_rays(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
+              surface: bool = True) -> Hits:
     job = _Launch(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size)
     n, dt = job.n, job.dt
     t = np.empty(n, dt)
     geom = np.empty(n, np.int32)
     prim = np.empty(n, np.int32)
-    uv = np.empty((n, 2), dt)
-    normal = np.empty((n, 3), dt)
-    front = np.empty(n, np.uint8)
+    m = n if surface else min(n, 1)  # without the surface the kernel leaves these alone
+    uv = np.empty((m, 2), dt)
+    normal = np.empty((m, 3), dt)
+    front = np.empty(m, np.uint8)
     if n:
         for s, e in job.chunks():
-            job.run("scene_closest_hit", s, e, [t[s:e], geom[s:e], prim[s:e], uv[s:e],
-                                                normal[s:e], front[s:e]])
-    front = front.view(bool)
+            part = slice(s, e) if surface else slice(0, 1)
+            job.run("scene_closest_hit", s, e, [t[s:e], geom[s:e], prim[s:e], uv[part],
+                                                normal[part], front[part]],
+                    tail=[np.int32(int(surface))])
     shape = job.batch.shape
-    return Hits({
-        "t_hit": t.reshape(shape), "hit": (geom >= 0).reshape(shape),
-        "geometry_ids": geom.reshape(shape), "primitive_ids": prim.reshape(shape),
-        "primitive_uvs": uv.reshape(*shape, 2), "primitive_normals": normal.reshape(*shape, 3),
-        "front_face": front.reshape(shape),
-    })
+    data = {"t_hit": t.reshape(shape), "hit": (geom >= 0).reshape(shape),
+            "geometry_ids": geom.reshape(shape), "primitive_ids": prim.reshape(shape)}
+    if surface:
+        data.update({"primitive_uvs": uv.reshape(*shape, 2),
+                     "primitive_normals": normal.reshape(*shape, 3),
+                     "front_face": front.view(bool).reshape(shape)})
+    return Hits(data, surface=surface)
 
 
 def test_occlusions(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size):

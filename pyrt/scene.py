@@ -134,12 +134,16 @@ class Scene:
 
     # -- queries -------------------------------------------------------------------------------
     def cast_rays(self, rays=None, *, origins=None, directions=None, tmin=0.0, tmax=np.inf,
-                  dtype=np.float32, device: DeviceLike = None, chunk_size: int | None = None
-                  ) -> Hits:
-        """The closest crossing of each ray with t in (tmin, tmax); see :class:`Hits`."""
+                  dtype=np.float32, device: DeviceLike = None, chunk_size: int | None = None,
+                  surface: bool = True) -> Hits:
+        """The closest crossing of each ray with t in (tmin, tmax); see :class:`Hits`.
+
+        ``surface=False`` skips the normals, uvs and front_face (only t_hit, hit, geometry_ids
+        and primitive_ids): for visibility and range queries that need no more."""
         from .queries import cast_rays
 
-        return cast_rays(self, rays, origins, directions, tmin, tmax, dtype, device, chunk_size)
+        return cast_rays(self, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
+                         surface=_flag("surface", surface))
 
     def test_occlusions(self, rays=None, *, origins=None, directions=None, tmin=0.0,
                         tmax=np.inf, dtype=np.float32, device: DeviceLike = None,

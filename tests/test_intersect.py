@@ -399,3 +399,20 @@ def test_grazing_rays_hit_just_inside_and_miss_just_outside(kind, dtype, cd):
     # the crossing of a grazing ray is ill-conditioned (√δ): compare loosely, but it must be
     # the same crossing
     np.testing.assert_allclose(hits.t_hit[[0, 2]], t_ref[[0, 2]], rtol=1e-3)
+
+
+@pytest.mark.parametrize("kind", ["sphere", "box", "mesh", "torus"])
+def test_cast_rays_without_the_surface_gives_the_same_t_and_ids(kind, dtype, cd, rng):
+    scene = single(kind, TRANSFORM)
+    o, d = random_rays(rng, 2000, near=2.0, far=20)
+    full = scene.cast_rays(origins=o, directions=d, dtype=dtype, device=cd)
+    lean = scene.cast_rays(origins=o, directions=d, dtype=dtype, device=cd, surface=False)
+    assert set(lean) == {"t_hit", "hit", "geometry_ids", "primitive_ids"}
+    for key in lean:
+        np.testing.assert_array_equal(lean[key], full[key])
+    with pytest.raises(KeyError, match="surface=False"):
+        lean["primitive_normals"]
+    with pytest.raises(AttributeError, match="surface=False"):
+        lean.front_face
+    with pytest.raises(TypeError, match="surface"):
+        scene.cast_rays(origins=o, directions=d, surface="no")
