@@ -4,15 +4,18 @@ throughput per primitive and precision, with baselines run in the same process.
 For every primitive: pyrt's kernel time (the launch over numpy arrays already in memory) and
 end-to-end ``Scene.cast_rays`` (validation, launch, every output key), against the numpy
 reference (pyrt.reference, float64/long double, what the tests trust). For the sphere also:
-numba ``prange`` on all cores (t only, and the same outputs as cast_rays; the ``bench``
-extra), a lean float32 numpy sphere (t only), and the streaming ceiling (kernels/streaming.cl:
-the same bytes in and out with no arithmetic). Rays start 5 radii away, aimed so that about
-half hit. Figures are medians of R runs; this machine is noisy, so compare ratios.
+``cast_rays(surface=False)`` (t and ids), numba ``prange`` on all cores (t only, and the same
+outputs as cast_rays; the ``bench`` extra), a lean float32 numpy sphere (t only), and the
+streaming ceilings (kernels/streaming.cl: the same bytes in and out with no arithmetic), all
+timed in turns so that the machine's drift hits them alike. Rays start 5 radii away, aimed so
+that about half hit. Figures are medians of R runs; this machine is noisy, so compare ratios.
+Then the torus section of issue 4 (benchmarks/torus.py).
 """
 
 from __future__ import annotations
 
 import argparse
+import time
 
 import numpy as np
 
@@ -56,20 +59,39 @@ def hit_outputs(n: int, dt, front: bool = True) -> list[np.ndarray]:
     return outs + [np.empty(n, np.uint8)] if front else outs
 
 
-def pyrt_rates(scene, o, d, repeat, surface: bool = True):
-    """(kernel, end to end) Mrays/s of cast_rays; surface=False: t and ids only."""
+def pyrt_workloads(scene, o, d, surface: bool = True) -> tuple:
+    """(kernel launch, end-to-end cast_rays) callables; surface=False: t and ids only."""
     n, dt = len(o), o.dtype
     job = queries._Launch(scene, None, o, d, 0.0, np.inf, dt, None, None)
     outs = hit_outputs(n, dt)
-    flag = [np.int32(int(surface))]
 
     def launch():
         for s, e in job.chunks():
-            job.run("scene_closest_hit", s, e, [a[s:e] for a in outs], tail=flag)
-    kernel = median_rate(launch, n, repeat)
-    e2e = median_rate(lambda: scene.cast_rays(origins=o, directions=d, dtype=dt,
-                                              surface=surface), n, repeat)
-    return kernel, e2e
+            job.run("scene_closest_hit", s, e, [a[s:e] for a in outs], surface=surface)
+
+    def e2e():
+        scene.cast_rays(origins=o, directions=d, dtype=dt, surface=surface)
+    return launch, e2e
+
+
+def pyrt_rates(scene, o, d, repeat, surface: bool = True):
+    """(kernel, end to end) Mrays/s of cast_rays; surface=False: t and ids only."""
+    launch, e2e = pyrt_workloads(scene, o, d, surface)
+    return median_rate(launch, len(o), repeat), median_rate(e2e, len(o), repeat)
+
+
+def interleaved_rates(workloads: dict, n: int, repeat: int) -> dict:
+    """Mrays/s of each callable, timed in turns (one call of each per round, `repeat` rounds
+    after a warm-up round), so that the machine's drift hits them all alike."""
+    for fn in workloads.values():
+        fn()
+    times: dict = {name: [] for name in workloads}
+    for _ in range(repeat):
+        for name, fn in workloads.items():
+            start = time.perf_counter()
+            fn()
+            times[name].append(time.perf_counter() - start)
+    return {name: n / float(np.median(t)) / 1e6 for name, t in times.items()}
 
 
 def numpy_reference_rate(scene, o, d, repeat):
@@ -79,8 +101,8 @@ def numpy_reference_rate(scene, o, d, repeat):
                        max(1, repeat // 2))
 
 
-def numpy_lean_sphere_rate(o, d, repeat):
-    """The sphere as a numpy user writes it: float32 arrays, t only."""
+def numpy_lean_sphere(o, d):
+    """The sphere as a numpy user writes it: float32 arrays, t only (a callable)."""
     def run():
         a = np.einsum("ij,ij->i", d, d)
         h = np.einsum("ij,ij->i", d, o)
@@ -90,10 +112,11 @@ def numpy_lean_sphere_rate(o, d, repeat):
         t1, t2 = (-h - s) / a, (-h + s) / a
         t = np.where(t1 > 0, t1, np.where(t2 > 0, t2, np.inf))
         return np.where(disc > 0, t, np.inf)
-    return median_rate(run, len(o), repeat)
+    return run
 
 
-def streaming_rate(o, d, repeat, ids_only: bool = False):
+def streaming(o, d, ids_only: bool = False):
+    """The streaming-ceiling kernel over the same arrays (a callable)."""
     cd = get_device(None)
     dt = o.dtype
     precision = "float64" if dt == np.float64 else "float32"
@@ -111,23 +134,33 @@ def streaming_rate(o, d, repeat, ids_only: bool = False):
                (queries.LOCAL_SIZE,), *ins, *out_bufs, np.uint64(n))
         for buf, arr in zip(out_bufs, outs):
             buffers.read_back(cd, buf, arr)
-    return median_rate(run, n, repeat)
+    return run
 
 
-def numba_rates(o, d, repeat):
+def numba_workloads(o, d) -> dict:
+    """numba's sphere kernels with preallocated outputs (to compare with kernel time) and with
+    fresh ones (to compare end to end); {} without numba."""
     if not numba_baselines.available():
-        return None
+        return {}
     n, dt = len(o), o.dtype
-    # end to end, as cast_rays: fresh output arrays every call
-    return (median_rate(lambda: numba_baselines.sphere_t(o, d, [0, 0, 0], 1.0, np.empty(n, dt)),
-                        n, repeat),
-            median_rate(lambda: numba_baselines.sphere_hits(o, d, [0, 0, 0], 1.0,
-                                                            hit_outputs(n, dt, front=False)),
-                        n, repeat))
+    t = np.empty(n, dt)
+    outs = hit_outputs(n, dt, front=False)
+    c = [0, 0, 0]
+    return {
+        "numba t": lambda: numba_baselines.sphere_t(o, d, c, 1.0, t),
+        "numba t e2e": lambda: numba_baselines.sphere_t(o, d, c, 1.0, np.empty(n, dt)),
+        "numba hits": lambda: numba_baselines.sphere_hits(o, d, c, 1.0, outs),
+        "numba hits e2e": lambda: numba_baselines.sphere_hits(o, d, c, 1.0,
+                                                              hit_outputs(n, dt, front=False)),
+    }
 
 
 def verdict(ok: bool) -> str:
     return "met" if ok else "NOT met"
+
+
+COLUMNS = ["kernel", "e2e", "t,ids kernel", "t,ids e2e", "numba t", "numba t e2e",
+           "numba hits", "numba hits e2e", "numpy f32 t", "streaming", "streaming ids"]
 
 
 def main(argv=None) -> None:
@@ -156,36 +189,39 @@ def main(argv=None) -> None:
             print(f"{kind:9} {np.dtype(dt).name:7} {kernel:8.1f} {e2e:8.1f} {numpy_ref:9.2f} "
                   f"{kernel / numpy_ref:9.0f}x", flush=True)
             if kind == "sphere":
-                lean = pyrt_rates(scene, o, d, repeat, surface=False)
-                sphere[np.dtype(dt).name] = (kernel, e2e, o, d, lean)
-    print("\nsphere baselines (same rays); pyrt 't, ids' is cast_rays(surface=False):")
-    print(f"{'dtype':7} {'kernel':>7} {'e2e':>6} {'t,ids k':>8} {'t,ids e2e':>9} "
-          f"{'numba t':>8} {'numba hits':>10} {'numpy f32 t':>11} {'streaming':>9} {'str. ids':>9}")
-    for name, (kernel, e2e, o, d, (lean_k, lean_e)) in sphere.items():
-        nb = numba_rates(o, d, repeat)
-        lean = numpy_lean_sphere_rate(o, d, repeat)
-        stream = streaming_rate(o, d, repeat)
-        stream_ids = streaming_rate(o, d, repeat, ids_only=True)
-        nb_t, nb_hits = nb if nb else (float("nan"), float("nan"))
-        print(f"{name:7} {kernel:7.1f} {e2e:6.1f} {lean_k:8.1f} {lean_e:9.1f} {nb_t:8.1f} "
-              f"{nb_hits:10.1f} {lean:11.1f} {stream:9.1f} {stream_ids:9.1f}", flush=True)
+                sphere[np.dtype(dt).name] = (scene, o, d)
+    print("\nsphere, same rays, every workload timed in turns; 't,ids' is "
+          "cast_rays(surface=False), 'e2e' allocates fresh outputs:")
+    print(f"{'dtype':7} " + " ".join(f"{c:>{max(7, len(c))}}" for c in COLUMNS))
+    f32 = {}
+    for name, (scene, o, d) in sphere.items():
+        full_k, full_e = pyrt_workloads(scene, o, d)
+        lean_k, lean_e = pyrt_workloads(scene, o, d, surface=False)
+        work = {"kernel": full_k, "e2e": full_e, "t,ids kernel": lean_k, "t,ids e2e": lean_e,
+                **numba_workloads(o, d), "numpy f32 t": numpy_lean_sphere(o, d),
+                "streaming": streaming(o, d), "streaming ids": streaming(o, d, ids_only=True)}
+        r = interleaved_rates(work, len(o), repeat)
+        print(f"{name:7} " + " ".join(f"{r.get(c, float('nan')):>{max(7, len(c))}.1f}"
+                                      for c in COLUMNS), flush=True)
         if name == "float32":
-            f32 = (kernel, e2e, lean_k, lean_e, nb, stream, stream_ids)
-    kernel, e2e, lean_k, lean_e, nb, stream, stream_ids = f32
+            f32 = r
+    r = f32
     print("\nissue 3 targets (sphere, float32), like for like:")
-    if nb:
-        nb_t, nb_hits = nb
-        print(f"  kernel >= 1.5x numba: t and ids {lean_k / nb_t:.2f}x numba t-only "
-              f"({verdict(lean_k >= 1.5 * nb_t)}); every output {kernel / nb_hits:.2f}x numba "
-              f"with the same outputs ({verdict(kernel >= 1.5 * nb_hits)})")
-        print(f"  end to end >= 1.0x numba: t and ids {lean_e / nb_t:.2f}x "
-              f"({verdict(lean_e >= nb_t)}); every output {e2e / nb_hits:.2f}x "
-              f"({verdict(e2e >= nb_hits)})")
+    if "numba t" in r:
+        print(f"  kernel >= 1.5x numba: t and ids {r['t,ids kernel'] / r['numba t']:.2f}x numba "
+              f"t-only ({verdict(r['t,ids kernel'] >= 1.5 * r['numba t'])}); every output "
+              f"{r['kernel'] / r['numba hits']:.2f}x numba with the same outputs "
+              f"({verdict(r['kernel'] >= 1.5 * r['numba hits'])})")
+        print(f"  end to end >= 1.0x numba (fresh outputs both): t and ids "
+              f"{r['t,ids e2e'] / r['numba t e2e']:.2f}x "
+              f"({verdict(r['t,ids e2e'] >= r['numba t e2e'])}); every output "
+              f"{r['e2e'] / r['numba hits e2e']:.2f}x ({verdict(r['e2e'] >= r['numba hits e2e'])})")
     else:
         print("  numba: not installed (pip install 'pyrt-opencl[bench]'); numba ratios skipped")
     print(f"  kernel >= 0.7x its streaming ceiling (the same bytes in and out): every output "
-          f"{kernel / stream:.2f}x ({verdict(kernel >= 0.7 * stream)}); t and ids "
-          f"{lean_k / stream_ids:.2f}x ({verdict(lean_k >= 0.7 * stream_ids)})")
+          f"{r['kernel'] / r['streaming']:.2f}x ({verdict(r['kernel'] >= 0.7 * r['streaming'])})"
+          f"; t and ids {r['t,ids kernel'] / r['streaming ids']:.2f}x "
+          f"({verdict(r['t,ids kernel'] >= 0.7 * r['streaming ids'])})")
     print(f"  every primitive >= 5x the numpy reference: worst {worst_ref_ratio:.0f}x "
           f"({verdict(worst_ref_ratio >= 5)})")
     from . import torus  # the torus section of issue 4, side by side in the same run

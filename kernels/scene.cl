@@ -42,6 +42,9 @@
 #define PYRT_FLAG_TRANSFORM 1
 
 #define PYRT_OBJ_REALS 28
+#ifndef PYRT_WITH_SURFACE
+#define PYRT_WITH_SURFACE 1
+#endif
 #define PYRT_PRM 15 /* parameters start after the transform and the reference point */
 
 #define PYRT_SCENE_ARGS                                                                     \
@@ -276,23 +279,24 @@ PYRT_FN void pyrt_offer(pyrt_best *b, realv t, realv tl, int k, int type, idxv p
                         vec2 bary, realv t_min, pyrt_local_ray lr)
 {
     maskv better = t > t_min && t < b->t;
-    b->p = v3_select(better, v3_madd(lr.o, tl, lr.d), b->p);
     b->t = better ? t : b->t;
-    b->tl = better ? tl : b->tl;
     b->k = better ? (idxv)k : b->k;
     b->type = better ? (idxv)type : b->type;
     b->part = better ? part : b->part;
+#if PYRT_WITH_SURFACE /* what only the surface stage needs */
+    b->p = v3_select(better, v3_madd(lr.o, tl, lr.d), b->p);
+    b->tl = better ? tl : b->tl;
     b->bary = v2(better ? bary.u : b->bary.u, better ? bary.v : b->bary.v);
+#endif
 }
 
 /* Outputs: t (n) real, INFINITY on a miss; geom (n) int, −1; prim (n) int, −1; uv (n, 2) real;
  * normal (n, 3) real, world space, unit, outward (not flipped toward the ray), 0 on a miss;
- * front (n) uchar, 1 where dot(d, normal) < 0. With with_surface = 0 only t, geom and prim are
- * written (the others may be 1-element dummies). */
+ * front (n) uchar, 1 where dot(d, normal) < 0. Built with -D PYRT_WITH_SURFACE=0 (cast_rays(
+ * surface=False)) only t, geom and prim are written (the others may be 1-element dummies). */
 __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global int *geom_out,
                                 __global int *prim_out, __global real *uv_out,
-                                __global real *normal_out, __global uchar *front_out,
-                                const int with_surface)
+                                __global real *normal_out, __global uchar *front_out)
 {
     size_t w = get_global_id(0);
     pyrt_ray r = PYRT_LOAD_RAYS(w);
@@ -352,8 +356,7 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
         pyrt_store_int_block(geom, geom_out + i0);
         pyrt_store_int_block(prim, prim_out + i0);
     })
-    if (!with_surface)
-        return; /* t and ids only (cast_rays(surface=False)); the outputs below are unused */
+#if PYRT_WITH_SURFACE
     vec2 uv;
     vec3 n = pyrt_surface(ow, dw, best.p, k_safe, hit ? best.type : (idxv)(-1), best.part, best.tl,
                           best.bary, obj_i + 1, obj_r, tri_r, &uv);
@@ -373,6 +376,7 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
         pyrt_store3_block(n, normal_out + 3 * i0);
         pyrt_store_uchar_block(front, front_out + i0);
     })
+#endif
 }
 
 /* ---- any hit and count ------------------------------------------------------------------ */

@@ -70,12 +70,13 @@ class _Launch:
                            (packed.obj_i, packed.obj_r)]
         self.tri_buf = buffers.input_buffer(self.cd, packed.tri_r)
 
-    def program(self, n_lanes: int):
-        if n_lanes not in self.programs:
+    def program(self, n_lanes: int, surface: bool = True):
+        key = (n_lanes, surface)
+        if key not in self.programs:
             options = ("-D", f"PYRT_HAS_FP64={int(self.cd.has_fp64)}",
-                       "-D", f"PYRT_LANES={n_lanes}")
-            self.programs[n_lanes] = get_program(self.cd, "scene", self.precision, options)
-        return self.programs[n_lanes]
+                       "-D", f"PYRT_LANES={n_lanes}", "-D", f"PYRT_WITH_SURFACE={int(surface)}")
+            self.programs[key] = get_program(self.cd, "scene", self.precision, options)
+        return self.programs[key]
 
     def chunks(self):
         for start in range(0, self.n, self.chunk):
@@ -95,13 +96,13 @@ class _Launch:
         return args
 
     def run(self, name: str, start: int, stop: int, outputs: list[np.ndarray], extra=(),
-            n_lanes: int | None = None, tail=()) -> None:
+            n_lanes: int | None = None, surface: bool = True) -> None:
         n_lanes = self.lanes if n_lanes is None else n_lanes
         out_bufs = [buffers.output_buffer(self.cd, o) for o in outputs]
-        knl = self.program(n_lanes).kernel(name)
+        knl = self.program(n_lanes, surface).kernel(name)
         items = -(-(stop - start) // n_lanes)
         knl(self.cd.queue, (buffers.global_size(items, LOCAL_SIZE),), (LOCAL_SIZE,),
-            *self.ray_args(start, stop), *extra, *out_bufs, *tail)
+            *self.ray_args(start, stop), *extra, *out_bufs)
         for buf, arr in zip(out_bufs, outputs):
             buffers.read_back(self.cd, buf, arr)
 
@@ -122,7 +123,7 @@ def cast_rays(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk
             part = slice(s, e) if surface else slice(0, 1)
             job.run("scene_closest_hit", s, e, [t[s:e], geom[s:e], prim[s:e], uv[part],
                                                 normal[part], front[part]],
-                    tail=[np.int32(int(surface))])
+                    surface=surface)
     shape = job.batch.shape
     data = {"t_hit": t.reshape(shape), "hit": (geom >= 0).reshape(shape),
             "geometry_ids": geom.reshape(shape), "primitive_ids": prim.reshape(shape)}
