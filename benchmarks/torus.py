@@ -18,7 +18,7 @@ import pyrt
 from pyrt import reference as ref
 
 from . import numba_baselines
-from .intersect import median_rate, pyrt_rates
+from .intersect import interleaved_rates, median_rate, pyrt_workloads
 
 BIG, SMALL = 1.0, 0.25
 
@@ -92,8 +92,16 @@ def report(n: int, repeat: int) -> None:
     for dt in (np.float32, np.float64):
         o, d = torus_rays(n, dt)
         t_ref, _, _, _ = ref.closest(ref.crossings(torus.objects, o[:m], d[:m]), m)
-        k_t, e_t = pyrt_rates(torus, o, d, repeat)
-        k_s, e_s = pyrt_rates(sphere, o, d, repeat)
+        # torus, sphere and numba timed in turns, so that the machine's drift hits them alike
+        tk, te = pyrt_workloads(torus, o, d)
+        sk, _ = pyrt_workloads(sphere, o, d)
+        out = np.empty(n, dt)
+        work = {"torus": tk, "torus e2e": te, "sphere": sk}
+        if numba_baselines.available():
+            work["numba"] = lambda o=o, d=d, out=out: numba_baselines.torus_t(o, d, BIG, SMALL,
+                                                                             out)
+        rates = interleaved_rates(work, n, repeat)
+        k_t, e_t, k_s = rates["torus"], rates["torus e2e"], rates["sphere"]
         t_got = torus.cast_rays(origins=o[:m], directions=d[:m], dtype=dt).t_hit.astype(float)
         wrong, q, worst = t_error(t_got, t_ref)
         name = np.dtype(dt).name
@@ -102,9 +110,7 @@ def report(n: int, repeat: int) -> None:
               f"(torus/sphere {k_t / k_s:.2f}); t rel. error 99.9% {q:.1e}, max {worst:.1e}, "
               f"wrong hit/miss {wrong}", flush=True)
         if numba_baselines.available():
-            out = np.empty(n, dt)
-            rate = median_rate(lambda o=o, d=d, out=out: numba_baselines.torus_t(
-                o, d, BIG, SMALL, out), n, repeat)
+            rate = rates["numba"]
             wrong, q, worst = t_error(out[:m].astype(float), t_ref)
             results[name] += (rate,)
             print(f"  numba closed-form quartic {name}: {rate:.1f} (pyrt kernel / numba "
