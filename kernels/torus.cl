@@ -14,7 +14,8 @@
  *     I = |o|² + R² − r², J = 4R²(dx² + dz²), K = 8R²(dx·ox + dz·oz), L = 4R²(ox² + oz²);
  *  5. depressed (x = y − c3/4): y⁴ + p·y² + q·y + rr;
  *  6. the largest real root m of the resolvent m³ + p·m² + (p²/4 − rr)·m − q²/8 (trigonometric
- *     or Cardano form), polished by two Newton steps kept only where |F| decreases;
+ *     or Cardano form), polished by Newton steps (two in float64, one in float32) kept only
+ *     where |F| decreases;
  *  7. s = √(2m), u = p/2 + m, v = q/(2s) or ±√(u² − rr), whichever has the smaller backward
  *     error; β1 = u − v, β2 = u + v, the smaller one replaced by rr/the larger;
  *  8. y² + s·y + β1 = 0 and y² − s·y + β2 = 0 by the cancellation-free quadratic;
@@ -67,6 +68,14 @@ PYRT_FN realv torus_cbrt(realv x)
     return pyrt_copysign(y, x);
 }
 
+/* Newton steps on the resolvent: two in float64; one in float32, whose roots are then
+ * polished on the quartic anyway. */
+#if PYRT_REAL_DOUBLE
+#define PYRT_RESOLVENT_NEWTON 2
+#else
+#define PYRT_RESOLVENT_NEWTON 1
+#endif
+
 /* The largest real root of m³ + a·m² + b·m + c. */
 PYRT_FN realv torus_resolvent(realv a, realv b, realv c)
 {
@@ -85,7 +94,7 @@ PYRT_FN realv torus_resolvent(realv a, realv b, realv c)
                              Rc);
     realv m_card = A + (A != R(0.0) ? Q / A : (realv)R(0.0)) - a3;
     realv m = three ? m_trig : m_card;
-    for (int i = 0; i < 2; i++) {
+    for (int i = 0; i < PYRT_RESOLVENT_NEWTON; i++) {
         realv f = ((m + a) * m + b) * m + c;
         realv fp = (R(3.0) * m + R(2.0) * a) * m + b;
         realv mn = m - f / fp;

@@ -251,9 +251,11 @@ PYRT_FN realv pyrt_atan2(realv y, realv x)
 {
     realv ax = pyrt_fabs(x), ay = pyrt_fabs(y);
     realv hi = pyrt_max(ax, ay), lo = pyrt_min(ax, ay);
-    realv a = hi > R(0.0) ? lo / hi : (realv)R(0.0);
-    maskv big = a > R(0.41421356237309504);
-    realv b = big ? (a - R(1.0)) / (a + R(1.0)) : a;
+    /* a = lo/hi; above tan(π/8) the reduced b = (a − 1)/(a + 1) = (lo − hi)/(lo + hi): one
+     * division either way */
+    maskv big = lo > R(0.41421356237309504) * hi;
+    realv num = big ? lo - hi : lo, den = big ? lo + hi : hi;
+    realv b = hi > R(0.0) ? num / den : (realv)R(0.0);
     realv r = pyrt_atan_reduced(b) + (big ? (realv)(R(0.25) * PYRT_PI) : (realv)R(0.0));
     r = ay > ax ? R(0.5) * PYRT_PI - r : r;
     r = pyrt_signbit(x) ? PYRT_PI - r : r;
