@@ -220,3 +220,16 @@ def test_graze_before_a_short_chord_thin_torus(dtype, cd):
         assert len(lst.t_hit) in (2, 4)
         if len(lst.t_hit) == 4:
             assert abs(lst.t_hit[1] - lst.t_hit[0]) < 1e-5
+
+
+def test_uv_follows_the_documented_parametrisation(dtype, cd):
+    """u: turn around y from +z toward +x; v: turn around the tube from the outer equator
+    toward +y (each in [0, 1))."""
+    scene = pyrt.Scene()
+    scene.add_torus(1.0, 0.25)
+    o = np.array([[0, 0, -5.0], [1.0, 5.0, 0], [5.0, 0, 0]])
+    d = np.array([[0, 0, 1.0], [0, -1.0, 0], [-1.0, 0, 0]])
+    hits = scene.cast_rays(origins=o, directions=d, dtype=dtype, device=cd)
+    # outer equator at −z; top of the tube at +x; outer equator at +x
+    np.testing.assert_allclose(hits.primitive_uvs, [[0.5, 0.0], [0.25, 0.25], [0.25, 0.0]],
+                               atol=1e-6)
