@@ -54,9 +54,14 @@ def median_rate(fn, n: int, repeat: int) -> float:
 
 
 def hit_outputs(n: int, dt, front: bool = True) -> list[np.ndarray]:
-    outs = [np.empty(n, dt), np.empty(n, np.int32), np.empty(n, np.int32),
+    """Arrays for scene_closest_hit (front=True: t, geom, prim, hit, uv, normal, front) or for
+    the baselines and stream_hits (front=False: t, geom, prim, uv, normal)."""
+    if front:
+        return [np.empty(n, dt), np.empty(n, np.int32), np.empty(n, np.int32),
+                np.empty(n, np.uint8), np.empty((n, 2), dt), np.empty((n, 3), dt),
+                np.empty(n, np.uint8)]
+    return [np.empty(n, dt), np.empty(n, np.int32), np.empty(n, np.int32),
             np.empty((n, 2), dt), np.empty((n, 3), dt)]
-    return outs + [np.empty(n, np.uint8)] if front else outs
 
 
 def pyrt_workloads(scene, o, d, surface: bool = True) -> tuple:
@@ -125,7 +130,7 @@ def streaming(o, d, ids_only: bool = False):
                           ("-D", f"PYRT_HAS_FP64={int(cd.has_fp64)}", "-D", f"PYRT_LANES={lanes}"))
     kernel = program.kernel("stream_ids" if ids_only else "stream_hits")
     n = len(o)
-    outs = hit_outputs(n, dt, front=False)[:3 if ids_only else 5]
+    outs = hit_outputs(n, dt)[:4 if ids_only else 7]  # the same arrays as scene_closest_hit
 
     def run():
         ins = [buffers.input_buffer(cd, a) for a in (o, d)]

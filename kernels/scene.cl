@@ -290,13 +290,15 @@ PYRT_FN void pyrt_offer(pyrt_best *b, realv t, realv tl, int k, int type, idxv p
 #endif
 }
 
-/* Outputs: t (n) real, INFINITY on a miss; geom (n) int, −1; prim (n) int, −1; uv (n, 2) real;
+/* Outputs: t (n) real, INFINITY on a miss; geom (n) int, −1; prim (n) int, −1; hit (n) uchar;
+ * uv (n, 2) real;
  * normal (n, 3) real, world space, unit, outward (not flipped toward the ray), 0 on a miss;
  * front (n) uchar, 1 where dot(d, normal) < 0. Built with -D PYRT_WITH_SURFACE=0 (cast_rays(
  * surface=False)) only t, geom and prim are written (the others may be 1-element dummies). */
 __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global int *geom_out,
-                                __global int *prim_out, __global real *uv_out,
-                                __global real *normal_out, __global uchar *front_out)
+                                __global int *prim_out, __global uchar *hit_out,
+                                __global real *uv_out, __global real *normal_out,
+                                __global uchar *front_out)
 {
     size_t w = get_global_id(0);
     pyrt_ray r = PYRT_LOAD_RAYS(w);
@@ -347,14 +349,17 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
     realv t_hit = hit ? best.t : (realv)INFINITY;
     idxv geom = hit ? best.k : (idxv)(-1);
     prim = hit ? prim : (idxv)(-1);
+    idxv hit01 = hit ? (idxv)1 : (idxv)0;
     PYRT_STORE_LANES(w, {
         t_out[i] = PYRT_AT(t_hit);
         geom_out[i] = (int)PYRT_AT(geom);
         prim_out[i] = (int)PYRT_AT(prim);
+        hit_out[i] = (uchar)PYRT_AT(hit01);
     }, {
         pyrt_store_block(t_hit, t_out + i0);
         pyrt_store_int_block(geom, geom_out + i0);
         pyrt_store_int_block(prim, prim_out + i0);
+        pyrt_store_uchar_block(hit01, hit_out + i0);
     })
 #if PYRT_WITH_SURFACE
     vec2 uv;
@@ -481,8 +486,8 @@ __kernel void scene_list(PYRT_SCENE_ARGS, __global const long *offsets, __global
                 real t = triangle_intersect(lr.o, lr.d, v3_uniform(v), v3_uniform(v + 3),
                                             v3_uniform(v + 6), &u, &vv);
                 if (pyrt_t_in_window(t, r.t_min, r.t_max)) {
-                    vec3 n = pyrt_surface(ow, dw, v3_zero(), k, PYRT_MESH, f, t, v2(u, vv), obj_i + 1, obj_r, tri_r,
-                                          &uv);
+                    vec3 n = pyrt_surface(ow, dw, v3_zero(), k, PYRT_MESH, f, t, v2(u, vv),
+                                          obj_i + 1, obj_r, tri_r, &uv);
                     pyrt_list_put(first + count++, t, k, f - f0, n, t_out, geom_out, prim_out,
                                   normal_out);
                 }
@@ -496,8 +501,8 @@ __kernel void scene_list(PYRT_SCENE_ARGS, __global const long *offsets, __global
             int part = (int)pyrt_slot_part(&c, j);
             real t = pyrt_world_t(lr, tl);
             if (pyrt_t_in_window(t, r.t_min, r.t_max)) {
-                vec3 n = pyrt_surface(ow, dw, v3_madd(lr.o, tl, lr.d), k, type, part, tl, none, obj_i + 1, obj_r,
-                                      tri_r, &uv);
+                vec3 n = pyrt_surface(ow, dw, v3_madd(lr.o, tl, lr.d), k, type, part, tl, none,
+                                      obj_i + 1, obj_r, tri_r, &uv);
                 pyrt_list_put(first + count++, t, k, part, n, t_out, geom_out, prim_out,
                               normal_out);
             }

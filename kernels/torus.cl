@@ -19,7 +19,8 @@
  *  7. s = √(2m), u = p/2 + m, v = q/(2s) or ±√(u² − rr), whichever has the smaller backward
  *     error; β1 = u − v, β2 = u + v, the smaller one replaced by rr/the larger;
  *  8. y² + s·y + β1 = 0 and y² − s·y + β2 = 0 by the cancellation-free quadratic;
- *  9. Newton steps per root on f = g·h (one in float32, two in float64) (the factored quartic, §5: g = (ρ − R)² + y² − r²,
+ *  9. Newton steps per root on f = g·h (one in float32, two in float64; the factored quartic,
+ *     §5: g = (ρ − R)² + y² − r²,
  *     h = (ρ + R)² + y² − r²), a step rejected if it moves more than r/2.
  * Notes 5.2.6 (a torus off the origin): by the transform, never by an expanded polynomial.
  * Record: reference point 0; parameters: R, r, S, 1/S. Part 0; slots 0..3, the four roots.

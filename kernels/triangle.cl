@@ -63,4 +63,7 @@ PYRT_FN realv triangle_intersect(vec3 o, vec3 d, vec3 a, vec3 b, vec3 c, realv *
     return !outside && det != R(0.0) && pyrt_isfinite(t) ? t : (realv)NAN;
 }
 
-PYRT_FN vec3 triangle_normal(vec3 a, vec3 b, vec3 c) { return v3_cross(v3_sub(b, a), v3_sub(c, a)); }
+PYRT_FN vec3 triangle_normal(vec3 a, vec3 b, vec3 c)
+{
+    return v3_cross(v3_sub(b, a), v3_sub(c, a));
+}

@@ -31,7 +31,8 @@ def demo_scene() -> Scene:
     s.add_disc([4.3, 0.2, 0], [0, 0.3, -1], 1.0, 0.3, name="disc")
     s.add_triangle([-1, 2, 2], [1, 2, 2], [0, 3.5, 2], name="triangle")
     s.add_torus(0.9, 0.25, name="torus",
-                transform=pm.povray_transform([{"rotate": [70, 0, 0]}, {"translate": [-3, 2.4, 1]}]))
+                transform=pm.povray_transform([{"rotate": [70, 0, 0]},
+                                               {"translate": [-3, 2.4, 1]}]))
     v = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], float)
     f = np.array([[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5],
                   [0, 3, 5]])

@@ -114,6 +114,7 @@ def cast_rays(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk
     t = np.empty(n, dt)
     geom = np.empty(n, np.int32)
     prim = np.empty(n, np.int32)
+    hit = np.empty(n, np.uint8)
     m = n if surface else min(n, 1)  # without the surface the kernel leaves these alone
     uv = np.empty((m, 2), dt)
     normal = np.empty((m, 3), dt)
@@ -121,11 +122,11 @@ def cast_rays(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk
     if n:
         for s, e in job.chunks():
             part = slice(s, e) if surface else slice(0, 1)
-            job.run("scene_closest_hit", s, e, [t[s:e], geom[s:e], prim[s:e], uv[part],
-                                                normal[part], front[part]],
+            job.run("scene_closest_hit", s, e, [t[s:e], geom[s:e], prim[s:e], hit[s:e],
+                                                uv[part], normal[part], front[part]],
                     surface=surface)
     shape = job.batch.shape
-    data = {"t_hit": t.reshape(shape), "hit": (geom >= 0).reshape(shape),
+    data = {"t_hit": t.reshape(shape), "hit": hit.view(bool).reshape(shape),
             "geometry_ids": geom.reshape(shape), "primitive_ids": prim.reshape(shape)}
     if surface:
         data.update({"primitive_uvs": uv.reshape(*shape, 2),

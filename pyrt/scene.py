@@ -90,7 +90,8 @@ class Scene:
         may be 0 (that end is a point)."""
         b, c = g.point("base", base), g.point("cap", cap)
         g.distinct_points("base", b, "cap", c)
-        rb, rc = g.non_negative("base_radius", base_radius), g.non_negative("cap_radius", cap_radius)
+        rb = g.non_negative("base_radius", base_radius)
+        rc = g.non_negative("cap_radius", cap_radius)
         if rb == 0 and rc == 0:
             raise ValueError("base_radius and cap_radius must not both be 0")
         return self._add("cone", {"base": b, "base_radius": rb, "cap": c, "cap_radius": rc,

@@ -13,7 +13,8 @@
 #if PYRT_LANES == 8 || PYRT_LANES == 16
 #define PYRT_BLOCKS 1
 /* the same vectors, but only as aligned as their elements (buffers hold packed rows) */
-typedef PYRT_REAL_T realvu __attribute__((ext_vector_type(PYRT_LANES), aligned(sizeof(PYRT_REAL_T))));
+typedef PYRT_REAL_T realvu
+    __attribute__((ext_vector_type(PYRT_LANES), aligned(sizeof(PYRT_REAL_T))));
 typedef int intvu __attribute__((ext_vector_type(PYRT_LANES), aligned(4)));
 typedef int intv __attribute__((ext_vector_type(PYRT_LANES)));
 typedef uchar ucharvu __attribute__((ext_vector_type(PYRT_LANES), aligned(1)));
