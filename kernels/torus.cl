@@ -214,7 +214,8 @@ PYRT_FN void torus_crossings(pyrt_local_ray lr, __global const wide *prm, int fl
 
 /* The normal at the crossing of lr at local t `tl`, with the hit point first put back on the
  * surface by one Newton step on g in `wide` (a thin tube turns a point error δ into a normal
- * error δ/r: float32 hit points alone give ~2e-5 rad for r = R/50). */
+ * error δ/r: float32 hit points alone give ~2e-5 rad for r = R/50). scene.cl uses it for
+ * tubes thinner than (R + r)/10; torus_normal below serves the others (≤ 2.3e-6 rad). */
 PYRT_FN vec3 torus_normal_refined(pyrt_local_ray lr, realv tl, pyrt_lrec prm)
 {
     widev ra = lrec_at_w(prm, 0), rt = lrec_at_w(prm, 1);
