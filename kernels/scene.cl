@@ -247,11 +247,13 @@ PYRT_FN vec3 pyrt_surface(wvec3 ow, wvec3 dw, vec3 pp, idxv k, idxv type, idxv p
 #undef PYRT_SURFACE_OF
     /* thin tubes (r < (R + r)/10) take the normal refined in wide (torus.cl): a float32 hit
      * point's error δ turns into δ/r there; fat ones are within 2e-6 rad without it */
-    maskv thin = type == PYRT_TORUS &&
-                 lrec_at(prm, 1) < R(0.1) * (lrec_at(prm, 0) + lrec_at(prm, 1));
-    if (pyrt_any(thin)) {
-        pyrt_local_ray lr = pyrt_local(ow, dw, f, xf, recentre);
-        n = v3_select(thin, torus_normal_refined(lr, tl, prm), n);
+    maskv torus = type == PYRT_TORUS;
+    if (pyrt_any(torus)) {
+        maskv thin = torus && lrec_at(prm, 1) < R(0.1) * (lrec_at(prm, 0) + lrec_at(prm, 1));
+        if (pyrt_any(thin)) {
+            pyrt_local_ray lr = pyrt_local(ow, dw, f, xf, recentre);
+            n = v3_select(thin, torus_normal_refined(lr, tl, prm), n);
+        }
     }
     maskv mesh = type == PYRT_MESH;
     if (pyrt_any(mesh)) {

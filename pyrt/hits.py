@@ -9,7 +9,6 @@ import numpy as np
 
 class _Result(Mapping):
     __slots__ = ("_data",)
-    _doc_keys: tuple[str, ...] = ()
 
     def __init__(self, data: dict[str, np.ndarray]) -> None:
         for arr in data.values():
@@ -17,7 +16,10 @@ class _Result(Mapping):
         object.__setattr__(self, "_data", dict(data))
 
     def __getitem__(self, key: str) -> np.ndarray:
-        return self._data[key]
+        try:
+            return self._data[key]
+        except KeyError:
+            raise KeyError(self._missing(key)) from None
 
     def __iter__(self) -> Iterator[str]:
         return iter(self._data)
@@ -67,12 +69,6 @@ class Hits(_Result):
     def __init__(self, data: dict[str, np.ndarray], surface: bool = True) -> None:
         super().__init__(data)
         object.__setattr__(self, "_surface", surface)
-
-    def __getitem__(self, key: str) -> np.ndarray:
-        try:
-            return self._data[key]
-        except KeyError:
-            raise KeyError(self._missing(key)) from None
 
     def _missing(self, key: str) -> str:
         if key in self.SURFACE_KEYS and not self._surface:

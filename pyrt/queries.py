@@ -20,7 +20,7 @@ LOCAL_SIZE = 64
 DEFAULT_CHUNK = 1 << 22
 
 
-def lanes(cd: ComputeDevice, dt: np.dtype) -> int:
+def lanes(cd: ComputeDevice) -> int:
     """Rays per work-item (kernels/common/real.h): a SIMD register's worth of float32 on PoCL's
     CPU driver, whose vectoriser cannot otherwise spread this code over SIMD lanes; one on
     GPUs. float64 uses as many lanes as float32 (two registers per value): measured here,
@@ -63,7 +63,7 @@ class _Launch:
             scene._packed[key] = packed
         self.packed = packed
         self.n_obj = len(scene)
-        self.lanes = lanes(self.cd, self.dt)
+        self.lanes = lanes(self.cd)
         self.programs = {}
         self.precision = precision
         self.scene_bufs = [buffers.input_buffer(self.cd, a) for a in

@@ -69,48 +69,45 @@ def test_all_crossings_are_each_polished(dtype, cd):
         np.testing.assert_allclose(got, want, rtol=tol)
 
 
-# Hard rays as exact literals (origin, direction, expected t by hand or None for a miss,
-# expected crossing count along the whole positive ray). Torus R = 1, r = 0.25 unless noted.
+# Hard rays as exact literals: (origin, direction, tmin, expected t worked out by hand or None
+# for a miss, expected crossing count in (tmin, inf)). Torus R = 1, r = 0.25.
 HARD = [
     # through the centre in the ring's plane: four crossings at 5 ± 1.25, 5 ± 0.75
-    ((0.0, 0.0, -5.0), (0.0, 0.0, 1.0), 3.75, 4),
+    ((0.0, 0.0, -5.0), (0.0, 0.0, 1.0), 0.0, 3.75, 4),
     # along the axis through the hole: a ring torus is missed
-    ((0.0, 5.0, 0.0), (0.0, -1.0, 0.0), None, 0),
-    # just below the top circle (y = r − 1e-4): two shallow chords near x = ±1
-    ((-5.0, 0.2499, 0.0), (1.0, 0.0, 0.0), 5.0 - 1.0 - np.sqrt(0.25**2 - 0.2499**2) * 0 -
-     np.sqrt(2 * 0.25 * 1e-4 - 1e-8) * (1.0), 4),
+    ((0.0, 5.0, 0.0), (0.0, -1.0, 0.0), 0.0, None, 0),
+    # just below the top circle (y = r − 1e-4): two shallow chords around x = ±1
+    ((-5.0, 0.2499, 0.0), (1.0, 0.0, 0.0), 0.0, 4.0 - np.sqrt(0.25**2 - 0.2499**2), 4),
     # just above the top circle: a miss
-    ((-5.0, 0.2501, 0.0), (1.0, 0.0, 0.0), None, 0),
+    ((-5.0, 0.2501, 0.0), (1.0, 0.0, 0.0), 0.0, None, 0),
     # just inside the outer equator (z = R + r − 1e-4): one shallow chord
-    ((-5.0, 0.0, 1.2499), (1.0, 0.0, 0.0), 5.0 - np.sqrt(1.25**2 - 1.2499**2), 2),
+    ((-5.0, 0.0, 1.2499), (1.0, 0.0, 0.0), 0.0, 5.0 - np.sqrt(1.25**2 - 1.2499**2), 2),
     # just outside it: a miss
-    ((-5.0, 0.0, 1.2501), (1.0, 0.0, 0.0), None, 0),
+    ((-5.0, 0.0, 1.2501), (1.0, 0.0, 0.0), 0.0, None, 0),
     # far origin (10^5 sizes), d not unit (t in units of |d|)
-    ((0.0, 0.0, -1.0e5), (0.0, 0.0, 2.0), (1.0e5 - 1.25) / 2, 4),
+    ((0.0, 0.0, -1.0e5), (0.0, 0.0, 2.0), 0.0, (1.0e5 - 1.25) / 2, 4),
     # origin on the surface (outer equator), leaving it inward: the next crossing is at 0.5
-    ((1.25, 0.0, 0.0), (-1.0, 0.0, 0.0), 0.5, 3),
+    ((1.25, 0.0, 0.0), (-1.0, 0.0, 0.0), 1e-3, 0.5, 3),
 ]
 
 
 @pytest.mark.parametrize("case", range(len(HARD)))
 def test_hard_rays(case, dtype, cd):
-    o, d, t_want, n_want = HARD[case]
+    o, d, tmin, t_want, n_want = HARD[case]
     scene = pyrt.Scene()
     scene.add_torus(1.0, 0.25)
-    kw = dict(origins=np.array([o]), directions=np.array([d]), dtype=dtype, device=cd)
-    if case == 7:
-        kw["tmin"] = 1e-3  # the origin itself lies on the surface
+    kw = dict(origins=np.array([o]), directions=np.array([d]), tmin=tmin, dtype=dtype,
+              device=cd)
     hits = scene.cast_rays(**kw)
     count = scene.count_intersections(**kw)
     ref_t, ref_g, _, _ = ref.closest(ref.crossings(scene.objects, kw["origins"],
-                                                   kw["directions"]), 1, kw.get("tmin", 0))
+                                                   kw["directions"]), 1, tmin)
     if t_want is None:
         assert not hits.hit[0] and ref_g[0] == -1
     else:
         tol = 2e-6 if dtype == np.float32 else 1e-12
         np.testing.assert_allclose(hits.t_hit[0], ref_t[0], rtol=tol)
-        if case != 2:  # case 2's literal is only approximate (a tangent-region chord)
-            np.testing.assert_allclose(hits.t_hit[0], t_want, rtol=max(tol, 1e-9))
+        np.testing.assert_allclose(hits.t_hit[0], t_want, rtol=max(tol, 1e-9))
     assert count[0] == n_want
 
 

@@ -70,11 +70,9 @@ PYRT_FN vec2 v2(realv u, realv v)
     return r;
 }
 PYRT_FN vec3 v3_zero(void) { return v3((realv)R(0.0), (realv)R(0.0), (realv)R(0.0)); }
-PYRT_FN vec3 v3_add(vec3 a, vec3 b) { return v3(a.x + b.x, a.y + b.y, a.z + b.z); }
 PYRT_FN vec3 v3_sub(vec3 a, vec3 b) { return v3(a.x - b.x, a.y - b.y, a.z - b.z); }
 PYRT_FN vec3 v3_neg(vec3 a) { return v3(-a.x, -a.y, -a.z); }
 PYRT_FN vec3 v3_scale(vec3 a, realv s) { return v3(a.x * s, a.y * s, a.z * s); }
-PYRT_FN vec3 v3_div(vec3 a, realv s) { return v3(a.x / s, a.y / s, a.z / s); }
 /* a + s·b */
 PYRT_FN vec3 v3_madd(vec3 a, realv s, vec3 b)
 {

@@ -84,7 +84,6 @@ typedef real realv;
 typedef wide widev;
 typedef PYRT_MASK_T maskv; /* a comparison's result: non-zero is true */
 typedef PYRT_MASK_T idxv;  /* integers carried beside realv (ids, parts) */
-#define PYRT_LANE(v, l) (v)
 #define pyrt_widen(x) ((widev)(x))
 #define pyrt_narrow(x) ((realv)(x))
 #define pyrt_any(m) ((m) != 0)
@@ -97,7 +96,6 @@ typedef PYRT_CAT(PYRT_REAL_T, PYRT_LANES) realv;
 typedef PYRT_CAT(PYRT_WIDE_T, PYRT_LANES) widev;
 typedef PYRT_CAT(PYRT_MASK_T, PYRT_LANES) maskv; /* true is −1 in every lane */
 typedef PYRT_CAT(PYRT_MASK_T, PYRT_LANES) idxv;
-#define PYRT_LANE(v, l) ((v)[l])
 #define pyrt_widen(x) __builtin_convertvector((x), widev)
 #define pyrt_narrow(x) __builtin_convertvector((x), realv)
 #define pyrt_any(m) (__builtin_reduce_or(m) != 0)
