@@ -16,11 +16,34 @@ from .errors import (
     PyrtError,
 )
 from .hits import Hits, Intersections
+from .renderer import RenderResult, render
 from .scene import Scene
+from .scenefile import (
+    Camera,
+    Finish,
+    Light,
+    RenderSettings,
+    SceneDescription,
+    SceneFileError,
+    SceneObject,
+    load_scene,
+    save_scene,
+)
 from .transform_kernel import transform_directions_cl, transform_normals_cl, transform_points_cl
 
 __all__ = [
+    "Camera",
     "ComputeDevice",
+    "Finish",
+    "Light",
+    "RenderResult",
+    "RenderSettings",
+    "SceneDescription",
+    "SceneFileError",
+    "SceneObject",
+    "load_scene",
+    "render",
+    "save_scene",
     "Hits",
     "Intersections",
     "Scene",

@@ -1,4 +1,4 @@
-"""The ``pyrt`` command line: ``pyrt devices``, ``pyrt demo``."""
+"""The ``pyrt`` command line: ``pyrt devices``, ``pyrt demo``, ``pyrt render``."""
 
 from __future__ import annotations
 
@@ -37,6 +37,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="batch size (default 10^7; --points is the old name)")
     p.add_argument("--device", default=None, help="cpu, gpu, pocl or PLATFORM:DEVICE")
     p.set_defaults(func=_cmd_demo)
+    from . import render_cli
+
+    render_cli.add_parser(sub)
     return parser
 
 
@@ -44,9 +47,9 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (PyrtError, ValueError, TypeError) as exc:
+    except (PyrtError, ValueError, TypeError, OSError) as exc:
         print(f"pyrt {args.command}: error: {exc}", file=sys.stderr)
-        return 2 if isinstance(exc, (ValueError, TypeError)) else 1
+        return 2 if isinstance(exc, (ValueError, TypeError, OSError)) else 1
     except KeyboardInterrupt:
         print(f"pyrt {args.command}: interrupted", file=sys.stderr)
         return 130

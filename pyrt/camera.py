@@ -1,0 +1,101 @@
+"""POV-Ray 3.7's camera: the frame (location, direction, right, up) and the primary rays.
+
+The frame follows povray-semantics §2 step by step, whatever order the keywords were written
+in: ``angle`` rescales the direction to ``|right| / (2·tan(angle/2))``; ``look_at`` re-aims the
+frame (``right = normalize(sky × D)``, ``up = D × right``), keeping the lengths of direction,
+up and right and the sign of the old handedness; an orthographic camera's right and up are
+scaled to the look_at distance unless up or right was written without an angle. The rays
+(one per pixel centre, row 0 at the top, unit directions) come from ``kernels/camera.cl``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import buffers
+from .device import DeviceLike, get_device
+from .precision import resolve_dtype
+from .programs import get_program
+from .scenefile import Camera
+
+
+@dataclass(frozen=True)
+class CameraFrame:
+    """The camera after evaluation, float64 world vectors (left-handed, y up)."""
+
+    location: np.ndarray
+    direction: np.ndarray
+    right: np.ndarray
+    up: np.ndarray
+    orthographic: bool
+
+
+def _vec(v) -> np.ndarray:
+    return np.asarray(v, dtype=np.float64).reshape(3)
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / math.sqrt(float(v @ v))
+
+
+def camera_frame(camera: Camera, width: int, height: int) -> CameraFrame:
+    """Evaluate ``camera`` for a ``width`` x ``height`` image (right defaults to
+    x·width/height, so pixels are square); ValueError for a degenerate camera."""
+    loc = _vec(camera.location)
+    d = _vec(camera.direction if camera.direction is not None else (0, 0, 1))
+    u = _vec(camera.up if camera.up is not None else (0, 1, 0))
+    r = _vec(camera.right if camera.right is not None else (width / height, 0, 0))
+    sky = _vec(camera.sky)
+    if camera.angle is not None:
+        d = _unit(d) * math.sqrt(float(r @ r)) / (2 * math.tan(math.radians(camera.angle) / 2))
+    if camera.look_at is not None:
+        dl, ul, rl = (math.sqrt(float(v @ v)) for v in (d, u, r))
+        handed = float(np.cross(u, d) @ r)
+        aim = _vec(camera.look_at) - loc
+        if not np.any(aim):
+            raise ValueError("camera.look_at must differ from camera.location")
+        d_hat = _unit(aim)
+        side = np.cross(sky, d_hat)
+        if float(side @ side) < 1e-20:
+            raise ValueError("camera.sky is parallel to the viewing direction (location → "
+                             "look_at): the image has no defined up")
+        r_hat = _unit(side)
+        u_hat = np.cross(d_hat, r_hat)
+        d, u = dl * d_hat, ul * u_hat
+        r = (rl if handed > 0 else -rl) * r_hat
+    ortho = camera.type == "orthographic"
+    if ortho and ((camera.up is None and camera.right is None) or camera.angle is not None):
+        target = _vec(camera.look_at if camera.look_at is not None else (0, 0, 1))
+        s = math.sqrt(float((target - loc) @ (target - loc))) / math.sqrt(float(d @ d))
+        r, u = r * s, u * s
+    return CameraFrame(loc, d, r, u, ortho)
+
+
+def camera_rays(frame: CameraFrame, width: int, height: int, *, first_pixel: int = 0,
+                count: int | None = None, dtype=np.float32, device: DeviceLike = None,
+                out: np.ndarray | None = None) -> np.ndarray:
+    """Primary rays ``(count, 6)`` (origin, unit direction) for pixels ``first_pixel`` ..
+    ``first_pixel + count − 1`` in row-major order (all of them by default)."""
+    dt, precision = resolve_dtype(dtype)
+    total = width * height
+    count = total - first_pixel if count is None else count
+    if not (0 <= first_pixel and 0 <= count and first_pixel + count <= total):
+        raise ValueError(f"pixels {first_pixel}..{first_pixel + count} are outside the "
+                         f"{width}x{height} image")
+    rays = np.empty((count, 6), dt) if out is None else out
+    if count == 0:
+        return rays
+    cd = get_device(device)
+    prog = get_program(cd, "camera", precision)
+    packed = np.concatenate([frame.location, frame.direction, frame.right, frame.up]).astype(dt)
+    b_frame = buffers.input_buffer(cd, packed)
+    b_rays = buffers.output_buffer(cd, rays)
+    prog.kernel("camera_rays")(cd.queue, (buffers.global_size(count),), (64,), b_frame,
+                               np.int32(frame.orthographic), np.uint32(width),
+                               np.uint32(height), np.uint64(first_pixel), np.uint64(count),
+                               b_rays)
+    buffers.read_back(cd, b_rays, rays)
+    return rays

@@ -1,0 +1,280 @@
+"""Rendering a scene file with pyrt's kernels: POV-Ray 3.7's camera and classic lighting.
+
+Per block of pixels: primary rays from ``kernels/camera.cl``; closest hits through
+``Scene.cast_rays``; then POV-Ray's classic model (povray-semantics §4) with colour math in
+float32, linear (``assumed_gamma 1.0``):
+
+    colour = C·ambient·ambient_light + C·emission
+           + Σ lights, N·L ≥ 1e-10, not shadowed:
+               diffuse·(N·L)^brilliance·C·Lc
+               + phong·(R·L)^phong_size·Lc          (R = D − 2(D·N)N, where R·L > 0)
+               + specular·(N·H/|H|)^(1/roughness)·Lc (H = (L − D)/2, where positive)
+           + reflection · trace(P, R)               (up to max_trace_level, adc_bailout)
+
+N is the geometric normal flipped to face the ray. Shadow rays go from P towards each light
+through ``Scene.test_occlusions`` with t in (1e-3, dist − 1e-3) (SMALL/SHADOW_TOLERANCE), on
+the objects not marked ``no_shadow``; camera and reflected rays count hits with t > 1e-4
+(MIN_ISECT_DEPTH). A ray that misses gets the background colour.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import buffers
+from .camera import CameraFrame, camera_frame, camera_rays
+from .device import DeviceLike, get_device
+from .imageio import AOV_NAMES
+from .precision import resolve_dtype
+from .programs import get_program
+from .scenefile import Finish, SceneDescription
+
+MIN_ISECT_DEPTH = 1e-4    # POV-Ray configbackend.h: no hit nearer than this
+SHADOW_TOLERANCE = 1e-3   # trace.cpp: shadow hits within this of either end are ignored
+DARK_NL = 1e-10           # trace.cpp: a light with N·L below this is behind the surface
+BLOCK_PIXELS = 1 << 18    # pixels per block: progress granularity, bounded memory
+
+F32 = np.float32
+
+
+@dataclass
+class RenderStats:
+    """What a render did: image size, rays cast per kind, and seconds spent tracing (camera
+    rays, hits, shadows, shading) and in total."""
+
+    width: int
+    height: int
+    primary_rays: int = 0
+    shadow_rays: int = 0
+    reflected_rays: int = 0
+    trace_seconds: float = 0.0
+
+    @property
+    def rays(self) -> int:
+        return self.primary_rays + self.shadow_rays + self.reflected_rays
+
+    @property
+    def mrays_per_second(self) -> float:
+        return self.rays / self.trace_seconds / 1e6 if self.trace_seconds > 0 else 0.0
+
+
+@dataclass
+class RenderResult:
+    """A rendered image: ``beauty`` (H, W, 3) float32 linear, ``alpha`` (H, W) float32 (1 where
+    a camera ray hit), and the AOVs: ``distance`` (H, W) float32, Euclidean distance from the
+    camera location (inf on background); ``normal`` (H, W, 3) float32, world-space shading
+    normal (facing the camera; 0 on background); ``geometry_id``/``primitive_id`` (H, W) int32,
+    −1 on background."""
+
+    beauty: np.ndarray
+    alpha: np.ndarray
+    distance: np.ndarray
+    normal: np.ndarray
+    geometry_id: np.ndarray
+    primitive_id: np.ndarray
+    stats: RenderStats = field(repr=False, default=None)
+
+    def aovs(self, names) -> dict[str, np.ndarray]:
+        """The AOV arrays named in ``names`` (a subset of distance, normal, geometry_id,
+        primitive_id)."""
+        return {n: getattr(self, n) for n in parse_aovs(names)}
+
+
+def parse_aovs(names) -> tuple[str, ...]:
+    """``"distance,normal"`` or a sequence of names → a tuple in canonical order;
+    ValueError naming the unknown one."""
+    if isinstance(names, str):
+        names = [n.strip() for n in names.split(",") if n.strip()]
+    names = list(names or ())
+    for n in names:
+        if n not in AOV_NAMES:
+            raise ValueError(f"unknown AOV {n!r}; expected some of {', '.join(AOV_NAMES)}")
+    return tuple(n for n in AOV_NAMES if n in names)
+
+
+class Materials:
+    """Per-geometry-id finish and pigment arrays (float32), gathered by the shading code."""
+
+    def __init__(self, desc: SceneDescription) -> None:
+        objs = desc.objects
+        n = max(len(objs), 1)
+
+        def rgb(values):
+            return np.array([np.broadcast_to(np.asarray(v, np.float64), 3) for v in values]
+                            or [(0, 0, 0)], F32).reshape(n, 3)
+
+        finishes: list[Finish] = [o.finish for o in objs]
+        self.pigment = rgb([o.color for o in objs])
+        self.ambient = rgb([f.ambient for f in finishes])
+        self.emission = rgb([f.emission for f in finishes])
+        self.reflection = rgb([f.reflection for f in finishes])
+        scalar = {k: np.array([getattr(f, k) for f in finishes] or [0], F32)
+                  for k in ("diffuse", "brilliance", "phong", "phong_size", "specular")}
+        self.diffuse = scalar["diffuse"]
+        self.brilliance = scalar["brilliance"]
+        self.phong = scalar["phong"]
+        self.phong_size = scalar["phong_size"]
+        self.specular = scalar["specular"]
+        self.inv_roughness = np.array([1.0 / f.roughness for f in finishes] or [1], F32)
+        self.max_reflection = self.reflection.max(axis=1)
+
+    def packed(self) -> np.ndarray:
+        """The (n, 19) float32 records kernels/shade.cl reads (its M_* offsets)."""
+        return np.ascontiguousarray(np.column_stack([
+            self.pigment, self.ambient, self.emission, self.reflection, self.diffuse,
+            self.brilliance, self.phong, self.phong_size, self.specular, self.inv_roughness,
+            self.max_reflection]).astype(F32))
+
+
+class Renderer:
+    """Everything a render needs, built once: geometry, shadow casters, materials, camera."""
+
+    def __init__(self, desc: SceneDescription, *, dtype=np.float32,
+                 device: DeviceLike = None) -> None:
+        self.desc = desc
+        self.dt, self.precision = resolve_dtype(dtype)
+        self.device = get_device(device)
+        self.scene = desc.build()
+        casters = [o for o in desc.objects if not o.no_shadow]
+        self.shadow_scene = (self.scene if len(casters) == len(desc.objects)
+                             else desc.build(shadow_casters_only=True))
+        self.has_casters = bool(casters)
+        self.mat = Materials(desc)
+        r = desc.render
+        self.background = np.asarray(r.background, F32)
+        self.ambient_light = np.ascontiguousarray(r.ambient_light, F32)
+        self.lights = desc.lights
+        self.light_pos = np.array([li.location for li in self.lights] or [(0, 0, 0)],
+                                  self.dt).reshape(-1)
+        self.light_par = np.array([(*li.color, li.fade_distance, li.fade_power,
+                                    float(li.shadowless)) for li in self.lights]
+                                  or [(0,) * 6], F32).reshape(-1)
+        self.materials = self.mat.packed()
+        self._program = None
+
+    # -- the image ---------------------------------------------------------------------------
+    def render(self, width: int | None = None, height: int | None = None, *,
+               progress: Callable[[int, int], None] | None = None) -> RenderResult:
+        """Render at ``width`` x ``height`` (the scene's [render] size by default).
+        ``progress(done_pixels, total_pixels)`` is called after each block."""
+        w = _size("width", self.desc.render.width if width is None else width)
+        h = _size("height", self.desc.render.height if height is None else height)
+        frame = camera_frame(self.desc.camera, w, h)
+        n = w * h
+        out = RenderResult(
+            beauty=np.empty((n, 3), F32), alpha=np.empty(n, F32),
+            distance=np.empty(n, F32), normal=np.empty((n, 3), F32),
+            geometry_id=np.empty(n, np.int32), primitive_id=np.empty(n, np.int32),
+            stats=RenderStats(w, h))
+        start = time.perf_counter()
+        for first in range(0, n, BLOCK_PIXELS):
+            count = min(BLOCK_PIXELS, n - first)
+            self._block(frame, w, h, first, count, out)
+            if progress is not None:
+                progress(first + count, n)
+        out.stats.trace_seconds = time.perf_counter() - start
+        for name in ("beauty", "normal"):
+            setattr(out, name, getattr(out, name).reshape(h, w, 3))
+        for name in ("alpha", "distance", "geometry_id", "primitive_id"):
+            setattr(out, name, getattr(out, name).reshape(h, w))
+        return out
+
+    def _block(self, frame: CameraFrame, w: int, h: int, first: int, count: int,
+               out: RenderResult) -> None:
+        rays = camera_rays(frame, w, h, first_pixel=first, count=count, dtype=self.dt,
+                           device=self.device)
+        part = slice(first, first + count)
+        colour, hits, normal = self._trace(rays, 1, np.ones(count, F32), out.stats,
+                                           primary=True)
+        out.stats.primary_rays += count
+        out.beauty[part] = colour
+        out.alpha[part] = hits.hit
+        out.distance[part] = hits.t_hit
+        out.normal[part] = normal
+        out.geometry_id[part] = hits.geometry_ids
+        out.primitive_id[part] = hits.primitive_ids
+
+    # -- one generation of rays -----------------------------------------------------------
+    def _trace(self, rays: np.ndarray, level: int, weight: np.ndarray, stats: RenderStats,
+               primary: bool = False):
+        """Colours (n, 3) float32 of ``rays`` (n, 6) traced at ``level`` (1 = camera)."""
+        hits = self.scene.cast_rays(rays=rays, tmin=MIN_ISECT_DEPTH, dtype=self.dt,
+                                    device=self.device)
+        n = len(rays)
+        colour = np.empty((n, 3), F32)
+        colour[:] = self.background
+        normal_out = np.zeros((n, 3), F32) if primary else None
+        idx = np.flatnonzero(hits.hit).astype(np.int32)
+        m = idx.size
+        if not m:
+            return colour, hits, normal_out
+        geo = (rays, idx, hits.t_hit, hits.primitive_normals)
+        occluded = np.zeros(max(m * len(self.lights), 1), np.uint8)
+        if self.lights and self.has_casters:
+            shadow_rays = np.empty((m * len(self.lights), 6), self.dt)
+            shadow_tmax = np.empty(m * len(self.lights), self.dt)
+            self._kernel("shade_shadow_rays", m, [*geo], [np.uint64(m), self.light_pos,
+                         self.light_par, np.int32(len(self.lights))], [shadow_rays, shadow_tmax])
+            live = np.flatnonzero(shadow_tmax > SHADOW_TOLERANCE)
+            stats.shadow_rays += live.size
+            if live.size:
+                occluded[live] = self.shadow_scene.test_occlusions(
+                    rays=shadow_rays[live], tmin=SHADOW_TOLERANCE, tmax=shadow_tmax[live],
+                    dtype=self.dt, device=self.device)
+        shaded = np.empty((m, 3), F32)
+        normal = np.empty((m, 3), F32)
+        mirror = np.empty((m, 6), self.dt)
+        mirror_weight = np.empty(m, F32)
+        may_reflect = level < self.desc.render.max_trace_level
+        self._kernel("shade_hits", m, [*geo, hits.geometry_ids],
+                     [np.uint64(m), self.materials, self.light_pos, self.light_par,
+                      np.int32(len(self.lights)), occluded, self.ambient_light,
+                      np.ascontiguousarray(weight, F32), np.int32(may_reflect),
+                      np.float32(self.desc.render.adc_bailout)],
+                     [shaded, normal, mirror, mirror_weight])
+        k = np.flatnonzero(mirror_weight > 0)
+        if k.size:
+            stats.reflected_rays += k.size
+            sub, _, _ = self._trace(mirror[k], level + 1, mirror_weight[k], stats)
+            gk = hits.geometry_ids[idx[k]]
+            shaded[k] += self.mat.reflection[gk] * sub
+        colour[idx] = shaded
+        if primary:
+            normal_out[idx] = normal
+        return colour, hits, normal_out
+
+    def _kernel(self, name: str, m: int, inputs: list, scalars: list, outputs: list) -> None:
+        """Run a shade.cl kernel over ``m`` hits: array inputs, then the kernel's other
+        arguments in order (arrays among them are uploaded), then the outputs."""
+        cd = self.device
+        if self._program is None:
+            self._program = get_program(cd, "shade", self.precision)
+        def arg(a):
+            return buffers.input_buffer(cd, np.ascontiguousarray(a)) \
+                if isinstance(a, np.ndarray) else a
+        outs = [buffers.output_buffer(cd, o) for o in outputs]
+        self._program.kernel(name)(cd.queue, (buffers.global_size(m),), (64,),
+                                   *[arg(a) for a in inputs], *[arg(a) for a in scalars],
+                                   *outs)
+        for buf, arr in zip(outs, outputs):
+            buffers.read_back(cd, buf, arr)
+
+
+def _size(name: str, value) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be a positive integer, not {value!r}")
+    if not 1 <= value <= 65536:
+        raise ValueError(f"{name} must be between 1 and 65536 pixels, got {value}")
+    return int(value)
+
+
+def render(desc: SceneDescription, width: int | None = None, height: int | None = None, *,
+           dtype=np.float32, device: DeviceLike = None,
+           progress: Callable[[int, int], None] | None = None) -> RenderResult:
+    """Render ``desc`` (from :func:`pyrt.load_scene`) with the OpenCL kernels; see
+    :class:`RenderResult`. ``width``/``height`` override the scene's [render] size."""
+    return Renderer(desc, dtype=dtype, device=device).render(width, height, progress=progress)
