@@ -1,6 +1,7 @@
-# pyrt: the two commands. `make demo` sets up .venv and runs the main job; `make test` sets up
-# what the tests need too (POV-Ray included) and runs the whole suite. Both are idempotent:
-# the stamps below skip set-up that is already done.
+# pyrt: the two commands. `make demo` sets up .venv and renders examples/showcase.toml to
+# out/showcase.png with pyrt's OpenCL kernels (the embedded PoCL device unless told
+# otherwise); `make test` sets up what the tests need too (POV-Ray included) and runs the whole
+# suite. Both are idempotent: the stamps below skip set-up that is already done.
 
 PYTHON ?= python3
 VENV   ?= .venv
@@ -13,7 +14,8 @@ PYTEST_ARGS ?=
 
 demo: $(STAMP_RUN)
 	$(VENV)/bin/pyrt devices
-	$(VENV)/bin/pyrt demo
+	@mkdir -p out
+	$(VENV)/bin/pyrt render examples/showcase.toml -o out/showcase.png
 
 test: $(STAMP_TEST) povray
 	$(PY) -m pytest $(PYTEST_ARGS)
@@ -33,6 +35,7 @@ bench: $(STAMP_TEST)
 	$(PY) -m benchmarks.torus
 	$(PY) -m benchmarks.accuracy
 	$(PY) -m benchmarks.torus_accuracy
+	$(PY) -m benchmarks.render
 
 venv: $(PY)
 

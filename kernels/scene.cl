@@ -402,7 +402,9 @@ PYRT_FN idxv pyrt_tally(pyrt_ray r, __global const int *obj_i, __global const wi
 {
     wvec3 ow = w3_of(r.o), dw = w3_of(r.d);
     idxv count = (idxv)0;
-    maskv valid = pyrt_ray_valid(r);
+    /* an empty window counts nothing: such lanes drop out of the early exit (the renderer's
+     * shadow rays for lights behind the surface) */
+    maskv valid = pyrt_ray_valid(r) && r.t_max > r.t_min;
     for (int k = 0; k < n_obj; k++) {
         if (stop && !pyrt_any(valid && count == 0))
             break;

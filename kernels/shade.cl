@@ -6,8 +6,11 @@
  *                      t window (1e-3, dist − 1e-3); an empty window (tmax = 0) where the
  *                      light is behind the surface (N·L < 1e-10) or casts no shadows
  *   shade_hits         ambient + emission + every light not occluded (diffuse with
- *                      brilliance, phong, specular), the shading normal, and the mirror ray
- *                      with its weight (0 where none is traced: no reflection, bailout)
+ *                      brilliance, phong, specular) and the shading normal, written at ray
+ *                      i = idx[k] of the full-size outputs (misses keep what the host put
+ *                      there); the mirror ray and its weight at k (weight 0 where none is
+ *                      traced: no reflection, or below adc_bailout)
+ * Shadow rays are stored light-major (ray l·m + k), so that lanes stay coherent.
  * Geometry (P, L, the mirror ray) is computed in `real`; colours in float, as POV-Ray does.
  * Colours and weights are float32 whatever the precision of the rays.
  *
@@ -68,7 +71,7 @@ PYRT_FN surface_point surface_at(__global const real *rays, __global const real 
 __kernel void shade_shadow_rays(__global const real *rays, __global const int *idx,
                                 __global const real *t, __global const real *normal,
                                 const ulong m, __global const real *light_pos,
-                                __global const float *light_par, const int n_lights,
+                                __global const colour_t *light_par, const int n_lights,
                                 __global real *shadow_rays, __global real *shadow_tmax)
 {
     size_t k = get_global_id(0);
@@ -83,7 +86,7 @@ __kernel void shade_shadow_rays(__global const real *rays, __global const int *i
         ly /= dist;
         lz /= dist;
         real nl = s.nx * lx + s.ny * ly + s.nz * lz;
-        size_t o = k * (size_t)n_lights + (size_t)l;
+        size_t o = (size_t)l * m + k; /* light-major: lanes of one light stay coherent */
         __global real *sr = shadow_rays + 6 * o;
         sr[0] = s.px;
         sr[1] = s.py;
@@ -99,24 +102,24 @@ __kernel void shade_shadow_rays(__global const real *rays, __global const int *i
 __kernel void shade_hits(__global const real *rays, __global const int *idx,
                          __global const real *t, __global const real *normal,
                          __global const int *geom, const ulong m,
-                         __global const float *materials, __global const real *light_pos,
-                         __global const float *light_par, const int n_lights,
-                         __global const uchar *occluded, __global const float *ambient_light,
-                         __global const float *weight_in, const int may_reflect,
-                         const float adc_bailout, __global float *colour,
-                         __global float *shading_normal, __global real *mirror_rays,
-                         __global float *mirror_weight)
+                         __global const colour_t *materials, __global const real *light_pos,
+                         __global const colour_t *light_par, const int n_lights,
+                         __global const uchar *occluded, __global const colour_t *ambient_light,
+                         __global const colour_t *weight_in, const int may_reflect,
+                         const colour_t adc_bailout, __global colour_t *colour,
+                         __global colour_t *shading_normal, __global real *mirror_rays,
+                         __global colour_t *mirror_weight)
 {
     size_t k = get_global_id(0);
     if (k >= m)
         return;
     int i = idx[k];
     surface_point s = surface_at(rays, t, normal, i);
-    __global const float *mt = materials + M_STRIDE * geom[i];
-    float cr = mt[M_PIGMENT], cg = mt[M_PIGMENT + 1], cb = mt[M_PIGMENT + 2];
-    float r = cr * (mt[M_AMBIENT] * ambient_light[0]) + cr * mt[M_EMISSION];
-    float g = cg * (mt[M_AMBIENT + 1] * ambient_light[1]) + cg * mt[M_EMISSION + 1];
-    float b = cb * (mt[M_AMBIENT + 2] * ambient_light[2]) + cb * mt[M_EMISSION + 2];
+    __global const colour_t *mt = materials + M_STRIDE * geom[i];
+    colour_t cr = mt[M_PIGMENT], cg = mt[M_PIGMENT + 1], cb = mt[M_PIGMENT + 2];
+    colour_t r = cr * (mt[M_AMBIENT] * ambient_light[0]) + cr * mt[M_EMISSION];
+    colour_t g = cg * (mt[M_AMBIENT + 1] * ambient_light[1]) + cg * mt[M_EMISSION + 1];
+    colour_t b = cb * (mt[M_AMBIENT + 2] * ambient_light[2]) + cb * mt[M_EMISSION + 2];
     /* the mirror direction R = D − 2(D·N)N: phong's lobe and the reflected ray */
     real dn = s.dx * s.nx + s.dy * s.ny + s.dz * s.nz;
     real rx = s.dx - R(2.0) * dn * s.nx, ry = s.dy - R(2.0) * dn * s.ny,
@@ -128,41 +131,42 @@ __kernel void shade_hits(__global const real *rays, __global const int *idx,
         lx /= dist;
         ly /= dist;
         lz /= dist;
-        float nl = (float)(s.nx * lx + s.ny * ly + s.nz * lz);
-        if (nl < (float)DARK_NL || occluded[k * (size_t)n_lights + (size_t)l])
+        colour_t nl = (colour_t)(s.nx * lx + s.ny * ly + s.nz * lz);
+        if (nl < (colour_t)DARK_NL || occluded[(size_t)l * m + k])
             continue;
-        __global const float *lp = light_par + L_STRIDE * l;
-        float fade = 1.0f;
+        __global const colour_t *lp = light_par + L_STRIDE * l;
+        colour_t fade = 1.0f;
         if (lp[L_FADE_POWER] > 0.0f && fabs(lp[L_FADE_DISTANCE]) > 1e-10f)
-            fade = 2.0f / (1.0f + pow((float)dist / lp[L_FADE_DISTANCE], lp[L_FADE_POWER]));
-        float lr = lp[L_COLOUR] * fade, lg = lp[L_COLOUR + 1] * fade,
+            fade = 2.0f / (1.0f + pow((colour_t)dist / lp[L_FADE_DISTANCE], lp[L_FADE_POWER]));
+        colour_t lr = lp[L_COLOUR] * fade, lg = lp[L_COLOUR + 1] * fade,
               lb = lp[L_COLOUR + 2] * fade;
-        float diffuse = mt[M_DIFFUSE] * pow(nl, mt[M_BRILLIANCE]);
+        colour_t brilliance = mt[M_BRILLIANCE];
+        colour_t diffuse = mt[M_DIFFUSE] * (brilliance == 1.0f ? nl : pow(nl, brilliance));
         r += diffuse * cr * lr;
         g += diffuse * cg * lg;
         b += diffuse * cb * lb;
         if (lp[L_SHADOWLESS] != 0.0f)
             continue; /* fill lights give no highlights */
-        float highlight = 0.0f;
-        float cos_r = (float)(rx * lx + ry * ly + rz * lz);
+        colour_t highlight = 0.0f;
+        colour_t cos_r = (colour_t)(rx * lx + ry * ly + rz * lz);
         if (mt[M_PHONG] > 0.0f && cos_r > 0.0f)
             highlight += mt[M_PHONG] * pow(cos_r, mt[M_PHONG_SIZE]);
-        float hx = (float)(lx - s.dx) * 0.5f, hy = (float)(ly - s.dy) * 0.5f,
-              hz = (float)(lz - s.dz) * 0.5f;
-        float h_len = sqrt(hx * hx + hy * hy + hz * hz);
-        float cos_h = (hx * (float)s.nx + hy * (float)s.ny + hz * (float)s.nz) / h_len;
+        colour_t hx = (colour_t)(lx - s.dx) * 0.5f, hy = (colour_t)(ly - s.dy) * 0.5f,
+              hz = (colour_t)(lz - s.dz) * 0.5f;
+        colour_t h_len = sqrt(hx * hx + hy * hy + hz * hz);
+        colour_t cos_h = (hx * (colour_t)s.nx + hy * (colour_t)s.ny + hz * (colour_t)s.nz) / h_len;
         if (mt[M_SPECULAR] > 0.0f && cos_h > 0.0f)
             highlight += mt[M_SPECULAR] * pow(cos_h, mt[M_INV_ROUGHNESS]);
         r += highlight * lr;
         g += highlight * lg;
         b += highlight * lb;
     }
-    colour[3 * k] = r;
-    colour[3 * k + 1] = g;
-    colour[3 * k + 2] = b;
-    shading_normal[3 * k] = (float)s.nx;
-    shading_normal[3 * k + 1] = (float)s.ny;
-    shading_normal[3 * k + 2] = (float)s.nz;
+    colour[3 * (size_t)i] = r;
+    colour[3 * (size_t)i + 1] = g;
+    colour[3 * (size_t)i + 2] = b;
+    shading_normal[3 * (size_t)i] = (colour_t)s.nx;
+    shading_normal[3 * (size_t)i + 1] = (colour_t)s.ny;
+    shading_normal[3 * (size_t)i + 2] = (colour_t)s.nz;
     real rlen = sqrt(rx * rx + ry * ry + rz * rz);
     __global real *mr = mirror_rays + 6 * k;
     mr[0] = s.px;
@@ -171,7 +175,7 @@ __kernel void shade_hits(__global const real *rays, __global const int *idx,
     mr[3] = rx / rlen;
     mr[4] = ry / rlen;
     mr[5] = rz / rlen;
-    float w = weight_in[i] * mt[M_MAX_REFLECTION];
+    colour_t w = weight_in[i] * mt[M_MAX_REFLECTION];
     mirror_weight[k] = (may_reflect && mt[M_MAX_REFLECTION] > 0.0f && w >= adc_bailout) ? w
                                                                                         : 0.0f;
 }

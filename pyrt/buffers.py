@@ -29,6 +29,14 @@ def output_buffer(cd: ComputeDevice, array: np.ndarray) -> cl.Buffer:
     return cl.Buffer(cd.context, mf.WRITE_ONLY, size=array.nbytes)
 
 
+def inout_buffer(cd: ComputeDevice, array: np.ndarray) -> cl.Buffer:
+    """A read-write buffer that starts as ``array`` (for kernels that write only some
+    entries); :func:`read_back` returns the result into ``array``."""
+    if cd.is_cpu:
+        return cl.Buffer(cd.context, mf.READ_WRITE | mf.USE_HOST_PTR, hostbuf=array)
+    return cl.Buffer(cd.context, mf.READ_WRITE | mf.COPY_HOST_PTR, hostbuf=array)
+
+
 def read_back(cd: ComputeDevice, buf: cl.Buffer, array: np.ndarray) -> None:
     """Make the kernel's writes to ``buf`` visible in ``array`` (blocking)."""
     if cd.is_cpu:

@@ -213,50 +213,49 @@ class Renderer:
         if not m:
             return colour, hits, normal_out
         geo = (rays, idx, hits.t_hit, hits.primitive_normals)
-        occluded = np.zeros(max(m * len(self.lights), 1), np.uint8)
+        n_l = len(self.lights)
+        occluded = np.zeros(max(m * n_l, 1), np.uint8)
         if self.lights and self.has_casters:
-            shadow_rays = np.empty((m * len(self.lights), 6), self.dt)
-            shadow_tmax = np.empty(m * len(self.lights), self.dt)
+            shadow_rays = np.empty((m * n_l, 6), self.dt)
+            shadow_tmax = np.empty(m * n_l, self.dt)
             self._kernel("shade_shadow_rays", m, [*geo], [np.uint64(m), self.light_pos,
-                         self.light_par, np.int32(len(self.lights))], [shadow_rays, shadow_tmax])
-            live = np.flatnonzero(shadow_tmax > SHADOW_TOLERANCE)
-            stats.shadow_rays += live.size
-            if live.size:
-                occluded[live] = self.shadow_scene.test_occlusions(
-                    rays=shadow_rays[live], tmin=SHADOW_TOLERANCE, tmax=shadow_tmax[live],
-                    dtype=self.dt, device=self.device)
-        shaded = np.empty((m, 3), F32)
-        normal = np.empty((m, 3), F32)
+                         self.light_par, np.int32(n_l)], [shadow_rays, shadow_tmax])
+            # empty windows (light behind the surface, shadowless light) cost the any-hit
+            # kernel nothing: no compaction needed
+            stats.shadow_rays += int(np.count_nonzero(shadow_tmax > SHADOW_TOLERANCE))
+            occluded = self.shadow_scene.test_occlusions(
+                rays=shadow_rays, tmin=SHADOW_TOLERANCE, tmax=shadow_tmax, dtype=self.dt,
+                device=self.device).view(np.uint8)
+        if normal_out is None:
+            normal_out = np.empty((n, 3), F32)  # written at the hits, then dropped
         mirror = np.empty((m, 6), self.dt)
         mirror_weight = np.empty(m, F32)
         may_reflect = level < self.desc.render.max_trace_level
         self._kernel("shade_hits", m, [*geo, hits.geometry_ids],
                      [np.uint64(m), self.materials, self.light_pos, self.light_par,
-                      np.int32(len(self.lights)), occluded, self.ambient_light,
+                      np.int32(n_l), occluded, self.ambient_light,
                       np.ascontiguousarray(weight, F32), np.int32(may_reflect),
                       np.float32(self.desc.render.adc_bailout)],
-                     [shaded, normal, mirror, mirror_weight])
+                     [colour, normal_out, mirror, mirror_weight])
         k = np.flatnonzero(mirror_weight > 0)
         if k.size:
             stats.reflected_rays += k.size
             sub, _, _ = self._trace(mirror[k], level + 1, mirror_weight[k], stats)
-            gk = hits.geometry_ids[idx[k]]
-            shaded[k] += self.mat.reflection[gk] * sub
-        colour[idx] = shaded
-        if primary:
-            normal_out[idx] = normal
-        return colour, hits, normal_out
+            ik = idx[k]
+            colour[ik] += self.mat.reflection[hits.geometry_ids[ik]] * sub
+        return colour, hits, normal_out if primary else None
 
     def _kernel(self, name: str, m: int, inputs: list, scalars: list, outputs: list) -> None:
         """Run a shade.cl kernel over ``m`` hits: array inputs, then the kernel's other
-        arguments in order (arrays among them are uploaded), then the outputs."""
+        arguments in order (arrays among them are uploaded), then the outputs (read-write:
+        shade_hits writes only the hit entries of its full-size outputs)."""
         cd = self.device
         if self._program is None:
             self._program = get_program(cd, "shade", self.precision)
         def arg(a):
             return buffers.input_buffer(cd, np.ascontiguousarray(a)) \
                 if isinstance(a, np.ndarray) else a
-        outs = [buffers.output_buffer(cd, o) for o in outputs]
+        outs = [buffers.inout_buffer(cd, o) for o in outputs]
         self._program.kernel(name)(cd.queue, (buffers.global_size(m),), (64,),
                                    *[arg(a) for a in inputs], *[arg(a) for a in scalars],
                                    *outs)
