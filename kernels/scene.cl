@@ -15,7 +15,8 @@
  *   t_min, t_max      reals at i·tmin_stride, i·tmax_stride (stride 0: one scalar)
  *   obj_i             (m, 4) int: type, flags, first triangle, triangle count
  *   obj_r             (m, PYRT_OBJ_REALS): object_from_world (12, identity when none), the
- *                     reference point (3, object space), then the shape's parameters
+ *                     reference point (3, object space), then the shape's parameters, and
+ *                     at PYRT_BOUND a world-space sphere holding the object (pack.py)
  *   tri_r             (F, 9) reals: the vertices a, b, c of every mesh face, in its mesh's space
  * Object k is geometry id k. A ray with a NaN or Inf component or a zero direction misses
  * everything.
@@ -46,6 +47,7 @@
 #define PYRT_WITH_SURFACE 1
 #endif
 #define PYRT_PRM 15 /* parameters start after the transform and the reference point */
+#define PYRT_BOUND 24 /* world bounding sphere: centre (3), radius (< 0: unbounded) */
 
 #define PYRT_SCENE_ARGS                                                                     \
     __global const real *ray_o, const uint o_stride, const uint o_offset,                   \
@@ -160,6 +162,32 @@ PYRT_FN pyrt_ray pyrt_load_rays(size_t w, ulong n_rays, __global const real *ray
 PYRT_FN __global const wide *pyrt_record(__global const wide *obj_r, int k)
 {
     return obj_r + (size_t)k * PYRT_OBJ_REALS;
+}
+
+/* False when no active lane's ray can meet object k's bounding sphere with t_min < t < t_limit:
+ * the object is skipped for the whole work-item (a one-level bounding volume; coherent rays,
+ * such as a camera's or shadow rays, skip most objects). Conservative: the sphere is widened
+ * by more than the rounding of c − o and of the products below, so a skip never drops a
+ * crossing and results are the same as without it. */
+PYRT_FN bool pyrt_may_hit_bound(__global const wide *rec, pyrt_ray r, realv t_limit,
+                                maskv active)
+{
+    real rho = (real)rec[PYRT_BOUND + 3];
+    if (rho < R(0.0))
+        return true;
+    real cx = (real)rec[PYRT_BOUND], cy = (real)rec[PYRT_BOUND + 1],
+         cz = (real)rec[PYRT_BOUND + 2];
+    vec3 oc = v3_sub(v3((realv)cx, (realv)cy, (realv)cz), r.o);
+    realv dd = v3_dot(r.d, r.d);
+    realv dl = pyrt_sqrt(dd);
+    realv l = v3_length(oc);
+    real c_abs = sqrt(cx * cx + cy * cy + cz * cz);
+    realv rp = rho + R(16.0) * REAL_EPS * (l + rho + c_abs + v3_length(r.o));
+    vec3 cr = v3_cross(oc, r.d);
+    realv tca = v3_dot(oc, r.d);
+    maskv may = active && v3_dot(cr, cr) <= rp * rp * dd && tca + rp * dl > r.t_min * dd &&
+                tca - rp * dl < t_limit * dd;
+    return pyrt_any(may);
 }
 
 /* The crossings of object k (of any analytic type) along the lanes' rays. */
@@ -315,9 +343,12 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
     best.bary = v2((realv)R(0.0), (realv)R(0.0));
     best.p = v3_zero();
     vec2 none = best.bary;
+    maskv valid = pyrt_ray_valid(r);
     for (int k = 0; k < n_obj; k++) {
         int type = obj_i[4 * k], flags = obj_i[4 * k + 1];
         __global const wide *rec = pyrt_record(obj_r, k);
+        if (!pyrt_may_hit_bound(rec, r, best.t, valid))
+            continue;
         pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags);
         if (type == PYRT_MESH) {
             int first = obj_i[4 * k + 2], count = obj_i[4 * k + 3];
@@ -410,6 +441,8 @@ PYRT_FN idxv pyrt_tally(pyrt_ray r, __global const int *obj_i, __global const wi
             break;
         int type = obj_i[4 * k], flags = obj_i[4 * k + 1];
         __global const wide *rec = pyrt_record(obj_r, k);
+        if (!pyrt_may_hit_bound(rec, r, r.t_max, stop ? valid && count == 0 : valid))
+            continue;
         pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags);
         if (type == PYRT_MESH) {
             int first = obj_i[4 * k + 2], n_faces = obj_i[4 * k + 3];

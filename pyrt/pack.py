@@ -15,7 +15,7 @@ from .geometry import Geometry
 TYPE_IDS = {"sphere": 0, "plane": 1, "box": 2, "cylinder": 3, "cone": 4, "disc": 5, "mesh": 6,
             "torus": 7}
 FLAG_TRANSFORM, FLAG_OPEN = 1, 2
-OBJ_REALS, PRM = 28, 15
+OBJ_REALS, PRM, BOUND = 28, 15, 24
 # POV-Ray turns a cone with |rB − rC| < 1e-10 into a cylinder (Compute_Cone_Data)
 CONE_AS_CYLINDER = 1e-10
 _IDENTITY = np.eye(4)[:3].reshape(12)
@@ -60,6 +60,44 @@ def _record(obj: Geometry) -> tuple[int, np.ndarray, list[float], bool]:
     raise AssertionError(kind)
 
 
+def _object_bound(obj: Geometry) -> tuple[np.ndarray, float] | None:
+    """A sphere (centre, radius) holding the shape in object space; None for planes."""
+    p = obj.params
+    kind = obj.kind
+    if kind == "sphere":
+        return p["center"], p["radius"]
+    if kind == "box":
+        return (p["lo"] + p["hi"]) / 2, float(np.linalg.norm(p["hi"] - p["lo"]) / 2)
+    if kind in ("cylinder", "cone"):
+        half = float(np.linalg.norm(p["cap"] - p["base"])) / 2
+        r = p["radius"] if kind == "cylinder" else max(p["base_radius"], p["cap_radius"])
+        return (p["base"] + p["cap"]) / 2, float(np.hypot(half, r))
+    if kind == "disc":
+        return p["center"], p["radius"]
+    if kind == "torus":
+        return np.zeros(3), p["major_radius"] + p["minor_radius"]
+    if kind in ("triangle", "mesh"):
+        v = p["vertices"][np.unique(p["faces"])]
+        c = (v.min(axis=0) + v.max(axis=0)) / 2
+        return c, float(np.sqrt(((v - c) ** 2).sum(axis=1).max()))
+    return None
+
+
+def _world_bound(obj: Geometry) -> list[float]:
+    """The world-space bounding sphere the kernels cull with (scene.cl, pyrt_may_hit_bound):
+    the object sphere's centre transformed, its radius times the transform's largest
+    stretch (spectral norm), a little widened; radius −1 (never culled) for planes."""
+    b = _object_bound(obj)
+    if b is None:
+        return [0.0, 0.0, 0.0, -1.0]
+    c, r = np.asarray(b[0], float), float(b[1])
+    if obj.transform is not None:
+        a = obj.transform[:3, :3]
+        c = a @ c + obj.transform[:3, 3]
+        r = r * float(np.linalg.norm(a, 2))
+    return [*c, r * (1 + 1e-9) + 1e-300]
+
+
 def _world_plane(prm: list[float], object_from_world: np.ndarray) -> list[float]:
     """The plane n·p = d of object space as the world-space plane n'·p = d' that it is:
     n' = Aᵀn, d' = d − n·t for object_from_world = [A | t]. The kernel intersects that one
@@ -81,6 +119,7 @@ def pack(objects: tuple[Geometry, ...], dtype, record_dtype) -> PackedScene:
         if obj.transform is not None:
             flags |= FLAG_TRANSFORM
             obj_r[k, :12] = np.linalg.inv(obj.transform)[:3, :].reshape(12)
+        obj_r[k, BOUND:BOUND + 4] = _world_bound(obj)
         if obj.kind in ("triangle", "mesh"):
             v, f = obj.params["vertices"], obj.params["faces"]
             obj_i[k] = [TYPE_IDS["mesh"], flags, n_tri, len(f)]

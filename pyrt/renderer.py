@@ -188,26 +188,30 @@ class Renderer:
         rays = camera_rays(frame, w, h, first_pixel=first, count=count, dtype=self.dt,
                            device=self.device)
         part = slice(first, first + count)
-        colour, hits, normal = self._trace(rays, 1, np.ones(count, F32), out.stats,
-                                           primary=True)
+        # the camera generation shades straight into the image's rows
+        _, hits, _ = self._trace(rays, 1, np.ones(count, F32), out.stats,
+                                 colour=out.beauty[part], normal=out.normal[part])
         out.stats.primary_rays += count
-        out.beauty[part] = colour
         out.alpha[part] = hits.hit
         out.distance[part] = hits.t_hit
-        out.normal[part] = normal
         out.geometry_id[part] = hits.geometry_ids
         out.primitive_id[part] = hits.primitive_ids
 
     # -- one generation of rays -----------------------------------------------------------
     def _trace(self, rays: np.ndarray, level: int, weight: np.ndarray, stats: RenderStats,
-               primary: bool = False):
-        """Colours (n, 3) float32 of ``rays`` (n, 6) traced at ``level`` (1 = camera)."""
+               colour: np.ndarray | None = None, normal: np.ndarray | None = None):
+        """Colours (n, 3) float32 of ``rays`` (n, 6) traced at ``level`` (1 = camera), into
+        ``colour`` when given (C-contiguous); ``normal`` receives the shading normals (0 on
+        a miss)."""
         hits = self.scene.cast_rays(rays=rays, tmin=MIN_ISECT_DEPTH, dtype=self.dt,
                                     device=self.device)
         n = len(rays)
-        colour = np.empty((n, 3), F32)
+        if colour is None:
+            colour = np.empty((n, 3), F32)
         colour[:] = self.background
-        normal_out = np.zeros((n, 3), F32) if primary else None
+        normal_out = normal
+        if normal_out is not None:
+            normal_out[:] = 0
         idx = np.flatnonzero(hits.hit).astype(np.int32)
         m = idx.size
         if not m:
@@ -243,7 +247,7 @@ class Renderer:
             sub, _, _ = self._trace(mirror[k], level + 1, mirror_weight[k], stats)
             ik = idx[k]
             colour[ik] += self.mat.reflection[hits.geometry_ids[ik]] * sub
-        return colour, hits, normal_out if primary else None
+        return colour, hits, normal
 
     def _kernel(self, name: str, m: int, inputs: list, scalars: list, outputs: list) -> None:
         """Run a shade.cl kernel over ``m`` hits: array inputs, then the kernel's other
