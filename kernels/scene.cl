@@ -47,7 +47,8 @@
 #define PYRT_WITH_SURFACE 1
 #endif
 #define PYRT_PRM 15 /* parameters start after the transform and the reference point */
-#define PYRT_BOUND 24 /* world bounding sphere: centre (3), radius (< 0: unbounded) */
+#define PYRT_BOUND 24 /* world bounding sphere: centre (3), radius (< 0: unbounded); the
+                       * slot before it holds radius + |centre| */
 
 #define PYRT_SCENE_ARGS                                                                     \
     __global const real *ray_o, const uint o_stride, const uint o_offset,                   \
@@ -168,25 +169,35 @@ PYRT_FN __global const wide *pyrt_record(__global const wide *obj_r, int k)
  * the object is skipped for the whole work-item (a one-level bounding volume; coherent rays,
  * such as a camera's or shadow rays, skip most objects). Conservative: the sphere is widened
  * by more than the rounding of c − o and of the products below, so a skip never drops a
- * crossing and results are the same as without it. */
-PYRT_FN bool pyrt_may_hit_bound(__global const wide *rec, pyrt_ray r, realv t_limit,
-                                maskv active)
+ * crossing and results are the same as without it. `o_len` = |o| and `d_len` = |d| come from
+ * pyrt_bound_ray, once per ray; no library call here (PoCL would spill around it). */
+typedef struct {
+    realv o_len, d_len, dd;
+} pyrt_bound_ray;
+
+PYRT_FN pyrt_bound_ray pyrt_bound_prep(pyrt_ray r)
+{
+    pyrt_bound_ray b;
+    b.dd = v3_dot(r.d, r.d);
+    b.d_len = pyrt_sqrt(b.dd);
+    b.o_len = v3_length(r.o);
+    return b;
+}
+
+PYRT_FN bool pyrt_may_hit_bound(__global const wide *rec, pyrt_ray r, pyrt_bound_ray b,
+                                realv t_limit, maskv active)
 {
     real rho = (real)rec[PYRT_BOUND + 3];
     if (rho < R(0.0))
         return true;
-    real cx = (real)rec[PYRT_BOUND], cy = (real)rec[PYRT_BOUND + 1],
-         cz = (real)rec[PYRT_BOUND + 2];
-    vec3 oc = v3_sub(v3((realv)cx, (realv)cy, (realv)cz), r.o);
-    realv dd = v3_dot(r.d, r.d);
-    realv dl = pyrt_sqrt(dd);
+    vec3 oc = v3_sub(v3_rec(rec + PYRT_BOUND), r.o);
     realv l = v3_length(oc);
-    real c_abs = sqrt(cx * cx + cy * cy + cz * cz);
-    realv rp = rho + R(16.0) * REAL_EPS * (l + rho + c_abs + v3_length(r.o));
+    /* rec[PYRT_BOUND − 1] is rho + |c| */
+    realv rp = rho + R(16.0) * REAL_EPS * (l + (real)rec[PYRT_BOUND - 1] + b.o_len);
     vec3 cr = v3_cross(oc, r.d);
     realv tca = v3_dot(oc, r.d);
-    maskv may = active && v3_dot(cr, cr) <= rp * rp * dd && tca + rp * dl > r.t_min * dd &&
-                tca - rp * dl < t_limit * dd;
+    maskv may = active && v3_dot(cr, cr) <= rp * rp * b.dd && tca + rp * b.d_len > r.t_min * b.dd &&
+                tca - rp * b.d_len < t_limit * b.dd;
     return pyrt_any(may);
 }
 
@@ -344,10 +355,11 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
     best.p = v3_zero();
     vec2 none = best.bary;
     maskv valid = pyrt_ray_valid(r);
+    pyrt_bound_ray bound = pyrt_bound_prep(r);
     for (int k = 0; k < n_obj; k++) {
         int type = obj_i[4 * k], flags = obj_i[4 * k + 1];
         __global const wide *rec = pyrt_record(obj_r, k);
-        if (!pyrt_may_hit_bound(rec, r, best.t, valid))
+        if (!pyrt_may_hit_bound(rec, r, bound, best.t, valid))
             continue;
         pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags);
         if (type == PYRT_MESH) {
@@ -436,12 +448,13 @@ PYRT_FN idxv pyrt_tally(pyrt_ray r, __global const int *obj_i, __global const wi
     /* an empty window counts nothing: such lanes drop out of the early exit (the renderer's
      * shadow rays for lights behind the surface) */
     maskv valid = pyrt_ray_valid(r) && r.t_max > r.t_min;
+    pyrt_bound_ray bound = pyrt_bound_prep(r);
     for (int k = 0; k < n_obj; k++) {
         if (stop && !pyrt_any(valid && count == 0))
             break;
         int type = obj_i[4 * k], flags = obj_i[4 * k + 1];
         __global const wide *rec = pyrt_record(obj_r, k);
-        if (!pyrt_may_hit_bound(rec, r, r.t_max, stop ? valid && count == 0 : valid))
+        if (!pyrt_may_hit_bound(rec, r, bound, r.t_max, stop ? valid && count == 0 : valid))
             continue;
         pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags);
         if (type == PYRT_MESH) {

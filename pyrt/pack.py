@@ -84,18 +84,20 @@ def _object_bound(obj: Geometry) -> tuple[np.ndarray, float] | None:
 
 
 def _world_bound(obj: Geometry) -> list[float]:
-    """The world-space bounding sphere the kernels cull with (scene.cl, pyrt_may_hit_bound):
-    the object sphere's centre transformed, its radius times the transform's largest
-    stretch (spectral norm), a little widened; radius −1 (never culled) for planes."""
+    """The world-space bounding sphere the kernels cull with (scene.cl, pyrt_may_hit_bound),
+    as [radius + |centre|, centre, radius]: the object sphere's centre transformed, its radius
+    times the transform's largest stretch (spectral norm), a little widened; radius −1 (never
+    culled) for planes."""
     b = _object_bound(obj)
     if b is None:
-        return [0.0, 0.0, 0.0, -1.0]
+        return [0.0, 0.0, 0.0, 0.0, -1.0]
     c, r = np.asarray(b[0], float), float(b[1])
     if obj.transform is not None:
         a = obj.transform[:3, :3]
         c = a @ c + obj.transform[:3, 3]
         r = r * float(np.linalg.norm(a, 2))
-    return [*c, r * (1 + 1e-9) + 1e-300]
+    r = r * (1 + 1e-9) + 1e-300
+    return [r + float(np.linalg.norm(c)), *c, r]
 
 
 def _world_plane(prm: list[float], object_from_world: np.ndarray) -> list[float]:
@@ -119,7 +121,7 @@ def pack(objects: tuple[Geometry, ...], dtype, record_dtype) -> PackedScene:
         if obj.transform is not None:
             flags |= FLAG_TRANSFORM
             obj_r[k, :12] = np.linalg.inv(obj.transform)[:3, :].reshape(12)
-        obj_r[k, BOUND:BOUND + 4] = _world_bound(obj)
+        obj_r[k, BOUND - 1:BOUND + 4] = _world_bound(obj)
         if obj.kind in ("triangle", "mesh"):
             v, f = obj.params["vertices"], obj.params["faces"]
             obj_i[k] = [TYPE_IDS["mesh"], flags, n_tri, len(f)]
