@@ -339,14 +339,15 @@ PYRT_FN void pyrt_offer(pyrt_best *b, realv t, realv tl, int k, int type, idxv p
  * normal (n, 3) real, world space, unit, outward (not flipped toward the ray), 0 on a miss;
  * front (n) uchar, 1 where dot(d, normal) < 0. Built with -D PYRT_WITH_SURFACE=0 (cast_rays(
  * surface=False)) only t, geom and prim are written (the others may be 1-element dummies). */
-__kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global int *geom_out,
-                                __global int *prim_out, __global uchar *hit_out,
-                                __global real *uv_out, __global real *normal_out,
-                                __global uchar *front_out)
+/* The closest hit of work-item w's lanes (ray r; ow, dw: the same ray in `wide`, possibly
+ * more exact than r) and its outputs; shared by scene_closest_hit and scene_camera_hit. */
+PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, __global const int *obj_i,
+                          __global const wide *obj_r, const int n_obj,
+                          __global const real *tri_r, const ulong n_rays, __global real *t_out,
+                          __global int *geom_out, __global int *prim_out,
+                          __global uchar *hit_out, __global real *uv_out,
+                          __global real *normal_out, __global uchar *front_out)
 {
-    size_t w = get_global_id(0);
-    pyrt_ray r = PYRT_LOAD_RAYS(w);
-    wvec3 ow = w3_of(r.o), dw = w3_of(r.d);
     pyrt_best best;
     best.t = r.t_max;
     best.tl = (realv)R(0.0);
@@ -430,6 +431,81 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
         pyrt_store_uchar_block(front, front_out + i0);
     })
 #endif
+}
+
+__kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global int *geom_out,
+                                __global int *prim_out, __global uchar *hit_out,
+                                __global real *uv_out, __global real *normal_out,
+                                __global uchar *front_out)
+{
+    size_t w = get_global_id(0);
+    pyrt_ray r = PYRT_LOAD_RAYS(w);
+    pyrt_closest(w, r, w3_of(r.o), w3_of(r.d), obj_i, obj_r, n_obj, tri_r, n_rays, t_out,
+                 geom_out, prim_out, hit_out, uv_out, normal_out, front_out);
+}
+
+/* Camera rays made here, in `wide`, then intersected: POV-Ray's pixel centres (camera.cl has
+ * the formulas) for pixels first_pixel + i, i < n_rays. A float32 build thus starts from the
+ * double-precision ray, as POV-Ray does, rather than from its float32 rounding: near a plane's
+ * horizon the distance to the plane is that rounding's error divided by the grazing angle.
+ * ray_o and ray_d are not read; t_min/t_max are. frame: location, direction, right, up (12
+ * wide). The rays, rounded to real, are also written to rays_out (n, 6) for shading. */
+__kernel void scene_camera_hit(PYRT_SCENE_ARGS, __global const wide *frame,
+                               const int orthographic, const uint width, const uint height,
+                               const ulong first_pixel, __global real *t_out,
+                               __global int *geom_out, __global int *prim_out,
+                               __global uchar *hit_out, __global real *uv_out,
+                               __global real *normal_out, __global uchar *front_out,
+                               __global real *rays_out)
+{
+    size_t w = get_global_id(0);
+    pyrt_ray r = PYRT_LOAD_RAYS(w);
+    widev col, row;
+#if PYRT_LANES == 1
+    {
+        ulong p = first_pixel + PYRT_RAY_INDEX(w, 0);
+        col = (wide)(p % width);
+        row = (wide)(p / width);
+    }
+#else
+    PYRT_FOR_LANES(l) {
+        ulong p = first_pixel + PYRT_RAY_INDEX(w, l);
+        col[l] = (wide)(p % width);
+        row[l] = (wide)(p / width);
+    }
+#endif
+    widev x0 = (col + (wide)0.5) / (wide)width - (wide)0.5;
+    widev y0 = (wide)0.5 - (row + (wide)0.5) / (wide)height;
+    wvec3 loc = w3_rec(frame), dir = w3_rec(frame + 3);
+    wvec3 side = w3_madd(w3_scale(w3_rec(frame + 6), x0), y0, w3_rec(frame + 9));
+    wvec3 ow = loc, dw = dir;
+    if (orthographic)
+        ow = w3(loc.x + side.x, loc.y + side.y, loc.z + side.z);
+    else
+        dw = w3(dir.x + side.x, dir.y + side.y, dir.z + side.z);
+    dw = w3_scale(dw, (wide)1.0 / pyrt_sqrt_w(w3_dot(dw, dw)));
+    r.o = v3_of(ow);
+    r.d = v3_of(dw);
+    pyrt_closest(w, r, ow, dw, obj_i, obj_r, n_obj, tri_r, n_rays, t_out, geom_out, prim_out,
+                 hit_out, uv_out, normal_out, front_out);
+    PYRT_STORE_LANES(w, {
+        rays_out[6 * i] = PYRT_AT(r.o.x);
+        rays_out[6 * i + 1] = PYRT_AT(r.o.y);
+        rays_out[6 * i + 2] = PYRT_AT(r.o.z);
+        rays_out[6 * i + 3] = PYRT_AT(r.d.x);
+        rays_out[6 * i + 4] = PYRT_AT(r.d.y);
+        rays_out[6 * i + 5] = PYRT_AT(r.d.z);
+    }, {
+        PYRT_FOR_LANES(l) {
+            size_t i = i0 + l;
+            rays_out[6 * i] = r.o.x[l];
+            rays_out[6 * i + 1] = r.o.y[l];
+            rays_out[6 * i + 2] = r.o.z[l];
+            rays_out[6 * i + 3] = r.d.x[l];
+            rays_out[6 * i + 4] = r.d.y[l];
+            rays_out[6 * i + 5] = r.d.z[l];
+        }
+    })
 }
 
 /* ---- any hit and count ------------------------------------------------------------------ */

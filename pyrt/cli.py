@@ -1,4 +1,5 @@
-"""The ``pyrt`` command line: ``pyrt devices``, ``pyrt demo``, ``pyrt render``."""
+"""The ``pyrt`` command line: ``pyrt devices``, ``pyrt demo``, ``pyrt render``,
+``pyrt export``, ``pyrt compare``."""
 
 from __future__ import annotations
 
@@ -37,9 +38,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="batch size (default 10^7; --points is the old name)")
     p.add_argument("--device", default=None, help="cpu, gpu, pocl or PLATFORM:DEVICE")
     p.set_defaults(func=_cmd_demo)
-    from . import render_cli
+    from . import pov_cli, render_cli
 
     render_cli.add_parser(sub)
+    pov_cli.add_parsers(sub)
     return parser
 
 

@@ -180,3 +180,34 @@ def list_intersections(scene, rays, origins, directions, tmin, tmax, dtype, devi
         "ray_splits": splits, "ray_ids": np.repeat(np.arange(job.n, dtype=np.int64), counts),
         "t_hit": t, "geometry_ids": geom, "primitive_ids": prim, "primitive_normals": normal,
     })
+
+
+def camera_hits(scene, frame, width: int, height: int, first_pixel: int, count: int, tmin,
+                dtype, device) -> tuple[Hits, np.ndarray]:
+    """Closest hits of the camera rays of pixels first_pixel .. first_pixel + count − 1
+    (kernels/scene.cl, scene_camera_hit: the rays are made in the kernel's wide precision),
+    and those rays rounded to ``dtype``, (count, 6)."""
+    # a stand-in batch of one broadcast ray: the kernel reads only its t window
+    job = _Launch(scene, None, np.zeros(3), np.array([0.0, 0.0, 1.0]), tmin, np.inf, dtype,
+                  device, None)
+    dt, n = job.dt, count
+    job.n = n
+    t = np.empty(n, dt)
+    geom = np.empty(n, np.int32)
+    prim = np.empty(n, np.int32)
+    hit = np.empty(n, np.uint8)
+    uv = np.empty((n, 2), dt)
+    normal = np.empty((n, 3), dt)
+    front = np.empty(n, np.uint8)
+    rays = np.empty((n, 6), dt)
+    packed = np.concatenate([frame.location, frame.direction, frame.right, frame.up])
+    frame_buf = buffers.input_buffer(job.cd, np.ascontiguousarray(packed, job.packed.obj_r.dtype))
+    for s, e in job.chunks():
+        job.run("scene_camera_hit", s, e,
+                [t[s:e], geom[s:e], prim[s:e], hit[s:e], uv[s:e], normal[s:e], front[s:e],
+                 rays[s:e]],
+                extra=[frame_buf, np.int32(frame.orthographic), np.uint32(width),
+                       np.uint32(height), np.uint64(first_pixel + s)])
+    data = {"t_hit": t, "hit": hit.view(bool), "geometry_ids": geom, "primitive_ids": prim,
+            "primitive_uvs": uv, "primitive_normals": normal, "front_face": front.view(bool)}
+    return Hits(data), rays

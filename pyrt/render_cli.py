@@ -15,7 +15,6 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import PyrtError
 
 BACKENDS = ("opencl", "povray")
 
@@ -41,6 +40,11 @@ def add_parser(sub) -> None:
     p.add_argument("--bits", type=int, choices=(8, 16), default=8,
                    help="bits per channel of PNG and TIFF output (default 8, as POV-Ray)")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+    p.add_argument("--keep-pov", metavar="DIR", default=None,
+                   help="povray backend: keep the generated .pov files and POV-Ray's images "
+                        "in DIR")
+    p.add_argument("--timeout", type=float, default=600.0,
+                   help="povray backend: seconds each POV-Ray run may take (default 600)")
     p.set_defaults(func=run)
 
 
@@ -82,19 +86,25 @@ def run(args: argparse.Namespace) -> int:
         if v is not None and not 1 <= v <= 65536:
             raise ValueError(f"--{name} must be between 1 and 65536 pixels, got {v}")
     desc = load_scene(args.scene)
+    if args.timeout <= 0:
+        raise ValueError(f"--timeout must be > 0 seconds, got {args.timeout}")
     if args.backend == "povray":
-        raise PyrtError("--backend povray is not available yet: it comes with povexport "
-                        "(issue 6); use --backend opencl")
-    renderer = Renderer(desc, dtype=np.dtype(args.dtype), device=args.device)
-    progress = _Progress(not args.quiet, Path(args.scene).name)
-    try:
-        result = renderer.render(args.width, args.height, progress=progress)
-    finally:
-        progress.close()
+        from .povray_backend import render_povray
+
+        result = render_povray(desc, args.width, args.height, aovs=aovs,
+                               alpha=out.suffix.lower() in (".exr", ".npz"),
+                               timeout=args.timeout, keep_dir=args.keep_pov)
+    else:
+        renderer = Renderer(desc, dtype=np.dtype(args.dtype), device=args.device)
+        progress = _Progress(not args.quiet, Path(args.scene).name)
+        try:
+            result = renderer.render(args.width, args.height, progress=progress)
+        finally:
+            progress.close()
     write_image(out, result.beauty, result.alpha, result.aovs(aovs), bits=args.bits)
     if not args.quiet:
         s = result.stats
-        print(f"pyrt render: {os.fspath(out)} {s.width}x{s.height} in "
+        print(f"pyrt render ({args.backend}): {os.fspath(out)} {s.width}x{s.height} in "
               f"{time.perf_counter() - t0:.2f} s (trace {s.trace_seconds:.3f} s, "
               f"{s.rays / 1e6:.2f} Mrays: {s.primary_rays} camera, {s.shadow_rays} shadow, "
               f"{s.reflected_rays} reflected; {s.mrays_per_second:.1f} Mrays/s)",

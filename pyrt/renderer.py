@@ -26,11 +26,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import buffers
-from .camera import CameraFrame, camera_frame, camera_rays
+from .camera import CameraFrame, camera_frame
 from .device import DeviceLike, get_device
 from .imageio import AOV_NAMES
 from .precision import resolve_dtype
 from .programs import get_program
+from .queries import camera_hits
 from .scenefile import Finish, SceneDescription
 
 MIN_ISECT_DEPTH = 1e-4    # POV-Ray configbackend.h: no hit nearer than this
@@ -43,8 +44,9 @@ F32 = np.float32
 
 @dataclass
 class RenderStats:
-    """What a render did: image size, rays cast per kind, and seconds spent tracing (camera
-    rays, hits, shadows, shading) and in total."""
+    """What a render did: image size, rays cast per kind, seconds spent tracing (camera rays,
+    hits, shadows, shading; POV-Ray: its "Trace Time"), and wall seconds of the render (for
+    POV-Ray, its processes)."""
 
     width: int
     height: int
@@ -52,6 +54,7 @@ class RenderStats:
     shadow_rays: int = 0
     reflected_rays: int = 0
     trace_seconds: float = 0.0
+    wall_seconds: float = 0.0
 
     @property
     def rays(self) -> int:
@@ -68,20 +71,28 @@ class RenderResult:
     a camera ray hit), and the AOVs: ``distance`` (H, W) float32, Euclidean distance from the
     camera location (inf on background); ``normal`` (H, W, 3) float32, world-space shading
     normal (facing the camera; 0 on background); ``geometry_id``/``primitive_id`` (H, W) int32,
-    −1 on background."""
+    −1 on background. A backend that did not compute an AOV leaves it None (the POV-Ray
+    backend computes only those asked for, and no primitive_id)."""
 
     beauty: np.ndarray
-    alpha: np.ndarray
-    distance: np.ndarray
-    normal: np.ndarray
-    geometry_id: np.ndarray
-    primitive_id: np.ndarray
+    alpha: np.ndarray | None
+    distance: np.ndarray | None
+    normal: np.ndarray | None
+    geometry_id: np.ndarray | None
+    primitive_id: np.ndarray | None
     stats: RenderStats = field(repr=False, default=None)
+    backend: str = "opencl"
 
     def aovs(self, names) -> dict[str, np.ndarray]:
         """The AOV arrays named in ``names`` (a subset of distance, normal, geometry_id,
-        primitive_id)."""
-        return {n: getattr(self, n) for n in parse_aovs(names)}
+        primitive_id); ValueError for one this result does not hold."""
+        out = {}
+        for n in parse_aovs(names):
+            value = getattr(self, n)
+            if value is None:
+                raise ValueError(f"the {self.backend} backend did not compute the {n} AOV")
+            out[n] = value
+        return out
 
 
 def parse_aovs(names) -> tuple[str, ...]:
@@ -161,8 +172,8 @@ class Renderer:
                progress: Callable[[int, int], None] | None = None) -> RenderResult:
         """Render at ``width`` x ``height`` (the scene's [render] size by default).
         ``progress(done_pixels, total_pixels)`` is called after each block."""
-        w = _size("width", self.desc.render.width if width is None else width)
-        h = _size("height", self.desc.render.height if height is None else height)
+        w = image_size("width", self.desc.render.width if width is None else width)
+        h = image_size("height", self.desc.render.height if height is None else height)
         frame = camera_frame(self.desc.camera, w, h)
         n = w * h
         out = RenderResult(
@@ -176,7 +187,7 @@ class Renderer:
             self._block(frame, w, h, first, count, out)
             if progress is not None:
                 progress(first + count, n)
-        out.stats.trace_seconds = time.perf_counter() - start
+        out.stats.trace_seconds = out.stats.wall_seconds = time.perf_counter() - start
         for name in ("beauty", "normal"):
             setattr(out, name, getattr(out, name).reshape(h, w, 3))
         for name in ("alpha", "distance", "geometry_id", "primitive_id"):
@@ -185,12 +196,13 @@ class Renderer:
 
     def _block(self, frame: CameraFrame, w: int, h: int, first: int, count: int,
                out: RenderResult) -> None:
-        rays = camera_rays(frame, w, h, first_pixel=first, count=count, dtype=self.dt,
-                           device=self.device)
+        # camera rays made and intersected in one kernel, in its wide precision
+        hits, rays = camera_hits(self.scene, frame, w, h, first, count, MIN_ISECT_DEPTH,
+                                 self.dt, self.device)
         part = slice(first, first + count)
         # the camera generation shades straight into the image's rows
-        _, hits, _ = self._trace(rays, 1, np.ones(count, F32), out.stats,
-                                 colour=out.beauty[part], normal=out.normal[part])
+        self._trace(rays, 1, np.ones(count, F32), out.stats, colour=out.beauty[part],
+                    normal=out.normal[part], hits=hits)
         out.stats.primary_rays += count
         out.alpha[part] = hits.hit
         out.distance[part] = hits.t_hit
@@ -199,12 +211,14 @@ class Renderer:
 
     # -- one generation of rays -----------------------------------------------------------
     def _trace(self, rays: np.ndarray, level: int, weight: np.ndarray, stats: RenderStats,
-               colour: np.ndarray | None = None, normal: np.ndarray | None = None):
+               colour: np.ndarray | None = None, normal: np.ndarray | None = None,
+               hits=None):
         """Colours (n, 3) float32 of ``rays`` (n, 6) traced at ``level`` (1 = camera), into
         ``colour`` when given (C-contiguous); ``normal`` receives the shading normals (0 on
-        a miss)."""
-        hits = self.scene.cast_rays(rays=rays, tmin=MIN_ISECT_DEPTH, dtype=self.dt,
-                                    device=self.device)
+        a miss). ``hits``: the rays' closest hits when already known."""
+        if hits is None:
+            hits = self.scene.cast_rays(rays=rays, tmin=MIN_ISECT_DEPTH, dtype=self.dt,
+                                        device=self.device)
         n = len(rays)
         if colour is None:
             colour = np.empty((n, 3), F32)
@@ -267,7 +281,7 @@ class Renderer:
             buffers.read_back(cd, buf, arr)
 
 
-def _size(name: str, value) -> int:
+def image_size(name: str, value) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
         raise TypeError(f"{name} must be a positive integer, not {value!r}")
     if not 1 <= value <= 65536:
