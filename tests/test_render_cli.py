@@ -147,9 +147,77 @@ def test_cli_unwritable_folder(tmp_path, capsys, monkeypatch):
     assert code == 2 and "not writable" in err
 
 
-def test_cli_povray_backend_says_it_is_not_there_yet(tmp_path, capsys):
+needs_povray = pytest.mark.skipif(shutil.which("povray") is None,
+                                  reason="make test installs povray")
+
+
+@pytest.mark.povray
+@needs_povray
+def test_cli_povray_backend_writes_the_same_formats(tmp_path, capsys):
+    code, err = cli(capsys, SHOWCASE, "--backend", "povray", "-W", 40, "-H", 30, "-o",
+                    tmp_path / "p.npz", "--aov", "distance,normal,geometry_id", "--keep-pov",
+                    tmp_path / "kept")
+    assert code == 0, err
+    assert "(povray)" in err
+    with np.load(tmp_path / "p.npz") as z:
+        assert set(z.files) == {"beauty", "alpha", "distance", "normal", "geometry_id"}
+        assert z["beauty"].shape == (30, 40, 3) and z["geometry_id"].dtype == np.int32
+    kept = sorted(p.name for p in (tmp_path / "kept").iterdir())
+    assert {"beauty.pov", "id.pov", "distance.pov", "normal.pov", "beauty.png"} <= set(kept)
+    code, err = cli(capsys, SHOWCASE, "--backend", "povray", "--aov", "primitive_id", "-o",
+                    tmp_path / "q.exr")
+    assert code == 2 and "no primitive_id" in err
+
+
+def test_cli_povray_missing_names_the_package(tmp_path, capsys, monkeypatch):
+    import pyrt.povray_backend as pb
+
+    monkeypatch.setattr(pb.shutil, "which", lambda name: None)
     code, err = cli(capsys, SHOWCASE, "--backend", "povray", "-o", tmp_path / "x.png")
-    assert code == 1 and "povexport" in err
+    assert code == 1 and "apt-get install povray" in err and "make test" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.povray
+@needs_povray
+def test_povray_failure_and_timeout_are_reported(tmp_path, monkeypatch):
+    import povexport
+    from pyrt.povray_backend import PovrayError, render_povray
+    from pyrt.scenefile import load_scene
+
+    desc = load_scene(SHOWCASE)
+    with pytest.raises(PovrayError, match="within 0.001 s"):
+        render_povray(desc, 64, 48, timeout=0.001)
+    monkeypatch.setattr(povexport, "to_pov", lambda *a, **k: "#version 3.7;\nsphere { <0,0,0>\n")
+    with pytest.raises(PovrayError, match=r"(?s)beauty\.pov.*Line: 2.*Parse Error"):
+        render_povray(desc, 8, 6)
+
+
+def test_cli_export_writes_pov(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["export", str(SHOWCASE), "-W", "64", "-H", "48"]) == 0
+    text = (tmp_path / "showcase.pov").read_text()
+    assert text.startswith("// povexport") and "#version 3.7;" in text
+    assert main(["export", str(SHOWCASE), "-o", "x.png"]) == 2
+    assert "expected a .pov file" in capsys.readouterr().err
+
+
+@pytest.mark.povray
+@needs_povray
+def test_cli_compare_reports_and_gates(tmp_path, capsys):
+    import json
+
+    code = main(["compare", str(SHOWCASE), "-W", "48", "-H", "36", "--json", "--diff",
+                 str(tmp_path / "d.png")])
+    out = capsys.readouterr().out
+    assert code == 0
+    report = json.loads(out)
+    assert report["geometry_id"]["agreement"] > 0.999
+    assert set(report) >= {"distance_rel_error", "normal_angle_rad", "beauty", "seconds"}
+    assert (tmp_path / "d.png").is_file()
+    code = main(["compare", str(SHOWCASE), "-W", "48", "-H", "36", "--min-psnr", "1000"])
+    captured = capsys.readouterr()
+    assert code == 1 and "FAILED --min-psnr" in captured.out
 
 
 def test_ctrl_c_leaves_no_file_and_no_temporary(tmp_path):
