@@ -1,8 +1,8 @@
-"""``python -m benchmarks.render [--quick]``: the renderer against POV-Ray 3.7 (issue 5).
+"""``python -m benchmarks.render [--quick]``: the renderer against POV-Ray 3.7 (issues 5, 6).
 
-``examples/showcase.toml`` at 1024×768 with shadows and reflections, and POV-Ray on the same
-scene written by hand in SDL (``tests/data/showcase.pov``, until povexport writes it), run side
-by side in this process, in turns:
+``examples/showcase.toml`` and ``examples/torus.toml`` at 1024×768 with shadows and
+reflections, and POV-Ray on the same scenes as povexport writes them, run side by side in this
+process, in turns:
 
 - trace: pyrt's camera rays, hits, shadows and shading (``RenderStats.trace_seconds``) against
   POV-Ray's "Trace Time"; rays counted POV-Ray's way (camera + reflected: POV-Ray counts its
@@ -32,18 +32,17 @@ from pyrt.renderer import Renderer
 from pyrt.scenefile import load_scene
 
 ROOT = Path(__file__).resolve().parent.parent
-SCENE = ROOT / "examples" / "showcase.toml"
-POV = ROOT / "tests" / "data" / "showcase.pov"
+SCENES = [ROOT / "examples" / "showcase.toml", ROOT / "examples" / "torus.toml"]
 
 
-def povray_run(width: int, height: int, tmp: Path) -> tuple[float, float, int]:
+def povray_run(pov: Path, width: int, height: int, tmp: Path) -> tuple[float, float, int]:
     """(process wall seconds, trace seconds, rays) of one povray run, 2 threads."""
     ini = tmp / "batch.ini"
     ini.write_text("Display=off\nAntialias=off\nVerbose=off\nPause_When_Done=off\n")
     (tmp / "home").mkdir(exist_ok=True)
     env = {"HOME": str(tmp / "home"), "POVINI": str(ini), "PATH": "/usr/bin:/bin"}
     t0 = time.perf_counter()
-    proc = subprocess.run(["povray", f"+I{POV}", f"+O{tmp / 'pov.png'}", f"+W{width}",
+    proc = subprocess.run(["povray", f"+I{pov}", f"+O{tmp / 'pov.png'}", f"+W{width}",
                            f"+H{height}", "-D", "-A", "+FN8", "+WT2", "-GR"], env=env,
                           capture_output=True, text=True, cwd=tmp, check=True)
     wall = time.perf_counter() - t0
@@ -52,43 +51,41 @@ def povray_run(width: int, height: int, tmp: Path) -> tuple[float, float, int]:
     return wall, trace, rays
 
 
-def pyrt_process(width: int, height: int, tmp: Path) -> float:
+def pyrt_process(scene: Path, width: int, height: int, tmp: Path) -> float:
     t0 = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "pyrt", "render", str(SCENE), "-W", str(width),
+    subprocess.run([sys.executable, "-m", "pyrt", "render", str(scene), "-W", str(width),
                     "-H", str(height), "-o", str(tmp / "pyrt.png"), "--quiet"], check=True)
     return time.perf_counter() - t0
 
 
-def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="fewer repeats")
-    args = ap.parse_args(argv)
-    repeats = 3 if args.quick else 7
-    w, h = 1024, 768
-    renderer = Renderer(load_scene(SCENE))
+def bench_scene(scene: Path, w: int, h: int, repeats: int, have_povray: bool) -> None:
+    import povexport
+
+    desc = load_scene(scene)
+    renderer = Renderer(desc)
     renderer.render(64, 48)  # builds the programs
-    have_povray = shutil.which("povray") is not None
     traces, pov, procs = [], [], []
     with tempfile.TemporaryDirectory() as tmpdir:
         tmp = Path(tmpdir)
-        pyrt_process(64, 48, tmp)  # the kernel cache is warm, as for any second run
+        pov_file = tmp / "scene.pov"
+        povexport.export(desc, pov_file, w, h)
+        pyrt_process(scene, 64, 48, tmp)  # the kernel cache is warm, as for any second run
         for _ in range(repeats):  # in turns, so drift hits both alike
-            stats = renderer.render(w, h).stats
-            traces.append(stats)
-            procs.append(pyrt_process(w, h, tmp))
+            traces.append(renderer.render(w, h).stats)
+            procs.append(pyrt_process(scene, w, h, tmp))
             if have_povray:
-                pov.append(povray_run(w, h, tmp))
+                pov.append(povray_run(pov_file, w, h, tmp))
     trace_s = statistics.median(s.trace_seconds for s in traces)
     s = traces[0]
     pov_way = s.primary_rays + s.reflected_rays
-    print(f"showcase {w}x{h}, {len(load_scene(SCENE).objects)} objects, 2 lights, "
+    print(f"{scene.name} {w}x{h}, {len(desc.objects)} objects, {len(desc.lights)} lights, "
           f"medians of {repeats} runs")
-    print(f"  pyrt  trace {trace_s * 1e3:7.1f} ms  rays: {s.primary_rays} camera, "
+    print(f"  pyrt   trace {trace_s * 1e3:7.1f} ms  rays: {s.primary_rays} camera, "
           f"{s.shadow_rays} shadow, {s.reflected_rays} reflected")
-    print(f"        {pov_way / trace_s / 1e6:6.2f} Mrays/s counted as POV-Ray does "
+    print(f"         {pov_way / trace_s / 1e6:6.2f} Mrays/s counted as POV-Ray does "
           f"(camera + reflected), {s.rays / trace_s / 1e6:6.2f} with shadow rays")
     proc_s = statistics.median(procs)
-    print(f"  pyrt render process {proc_s:.2f} s wall")
+    print(f"         pyrt render process {proc_s:.2f} s wall")
     if not have_povray:
         print("  povray not installed (make test installs it): no comparison")
         return
@@ -104,6 +101,16 @@ def main(argv=None) -> None:
     pr = proc_s / pov_wall
     print(f"  process: pyrt {pr:.2f}x POV-Ray's wall time (target <= 0.5x: "
           f"{'met' if pr <= 0.5 else 'NOT met'})")
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer repeats")
+    args = ap.parse_args(argv)
+    repeats = 3 if args.quick else 7
+    have_povray = shutil.which("povray") is not None
+    for scene in SCENES:
+        bench_scene(scene, 1024, 768, repeats, have_povray)
 
 
 if __name__ == "__main__":
