@@ -68,6 +68,18 @@ PYRT_FN surface_point surface_at(__global const real *rays, __global const real 
     return s;
 }
 
+/* The unit direction from the hit point to a light, and the distance. */
+PYRT_FN real to_light(const surface_point *s, __global const real *pos, real *lx, real *ly,
+                      real *lz)
+{
+    real x = pos[0] - s->px, y = pos[1] - s->py, z = pos[2] - s->pz;
+    real dist = sqrt(x * x + y * y + z * z);
+    *lx = x / dist;
+    *ly = y / dist;
+    *lz = z / dist;
+    return dist;
+}
+
 __kernel void shade_shadow_rays(__global const real *rays, __global const int *idx,
                                 __global const real *t, __global const real *normal,
                                 const ulong m, __global const real *light_pos,
@@ -79,12 +91,8 @@ __kernel void shade_shadow_rays(__global const real *rays, __global const int *i
         return;
     surface_point s = surface_at(rays, t, normal, idx[k]);
     for (int l = 0; l < n_lights; ++l) {
-        real lx = light_pos[3 * l] - s.px, ly = light_pos[3 * l + 1] - s.py,
-             lz = light_pos[3 * l + 2] - s.pz;
-        real dist = sqrt(lx * lx + ly * ly + lz * lz);
-        lx /= dist;
-        ly /= dist;
-        lz /= dist;
+        real lx, ly, lz;
+        real dist = to_light(&s, light_pos + 3 * l, &lx, &ly, &lz);
         real nl = s.nx * lx + s.ny * ly + s.nz * lz;
         size_t o = (size_t)l * m + k; /* light-major: lanes of one light stay coherent */
         __global real *sr = shadow_rays + 6 * o;
@@ -125,12 +133,8 @@ __kernel void shade_hits(__global const real *rays, __global const int *idx,
     real rx = s.dx - R(2.0) * dn * s.nx, ry = s.dy - R(2.0) * dn * s.ny,
          rz = s.dz - R(2.0) * dn * s.nz;
     for (int l = 0; l < n_lights; ++l) {
-        real lx = light_pos[3 * l] - s.px, ly = light_pos[3 * l + 1] - s.py,
-             lz = light_pos[3 * l + 2] - s.pz;
-        real dist = sqrt(lx * lx + ly * ly + lz * lz);
-        lx /= dist;
-        ly /= dist;
-        lz /= dist;
+        real lx, ly, lz;
+        real dist = to_light(&s, light_pos + 3 * l, &lx, &ly, &lz);
         colour_t nl = (colour_t)(s.nx * lx + s.ny * ly + s.nz * lz);
         if (nl < (colour_t)DARK_NL || occluded[(size_t)l * m + k])
             continue;
