@@ -28,3 +28,23 @@ got = pyrt.transform_points_cl(m, [[1.0, 0.0, 0.0]])
 np.testing.assert_allclose(got, [[1.0, 2.0, 2.0]], atol=1e-6)
 print(f"pyrt {pyrt.__version__} from {pyrt.__file__}: {len(shipped)} kernel files, "
       f"transform kernel OK on {pyrt.get_device().name}")
+
+# the renderer and the exporter, as installed: a scene file in, an image and a .pov out
+import subprocess  # noqa: E402
+import tempfile  # noqa: E402
+
+import povexport  # noqa: E402
+from pyrt.imageio import read_image  # noqa: E402
+
+with tempfile.TemporaryDirectory() as tmp:
+    scene = Path(tmp) / "s.toml"
+    scene.write_text('[camera]\nlocation = [0, 0, -4]\nlook_at = [0, 0, 0]\nangle = 40\n'
+                     '[render]\nwidth = 32\nheight = 24\n[[light]]\nlocation = [3, 3, -3]\n'
+                     '[[object]]\ntype = "sphere"\ncenter = [0, 0, 0]\nradius = 1\n'
+                     'color = [1, 0, 0]\n')
+    subprocess.run([sys.executable, "-m", "pyrt", "render", str(scene), "-o",
+                    str(Path(tmp) / "s.png"), "--quiet"], check=True)
+    pixels, _ = read_image(Path(tmp) / "s.png")
+    assert pixels.shape == (24, 32, 3) and pixels[12, 16, 0] > pixels[12, 16, 1]
+    assert "sphere {" in povexport.to_pov(pyrt.load_scene(scene), 32, 24)
+print("pyrt render and povexport OK from the installed wheel")
