@@ -8,7 +8,8 @@ process, in turns:
   POV-Ray's "Trace Time"; rays counted POV-Ray's way (camera + reflected: POV-Ray counts its
   shadow rays apart) and with the shadow rays too;
 - process: the wall time of a whole ``pyrt render`` (Python start, device, kernels from the
-  cache, render, PNG) against the whole ``povray`` process (parse, render, PNG).
+  cache, render, PNG) against the whole ``povray`` process (parse, render, PNG), and that of
+  ``pyrt render --backend povray`` (export, povray, PNG read back and written again).
 
 Medians of several runs; this 2-core machine is noisy. Targets: trace ≥ 10× POV-Ray's Mrays/s,
 process ≤ 0.5× POV-Ray's wall time.
@@ -51,10 +52,12 @@ def povray_run(pov: Path, width: int, height: int, tmp: Path) -> tuple[float, fl
     return wall, trace, rays
 
 
-def pyrt_process(scene: Path, width: int, height: int, tmp: Path) -> float:
+def pyrt_process(scene: Path, width: int, height: int, tmp: Path,
+                 backend: str = "opencl") -> float:
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-m", "pyrt", "render", str(scene), "-W", str(width),
-                    "-H", str(height), "-o", str(tmp / "pyrt.png"), "--quiet"], check=True)
+                    "-H", str(height), "-o", str(tmp / "pyrt.png"), "--quiet", "--backend",
+                    backend], check=True)
     return time.perf_counter() - t0
 
 
@@ -64,7 +67,7 @@ def bench_scene(scene: Path, w: int, h: int, repeats: int, have_povray: bool) ->
     desc = load_scene(scene)
     renderer = Renderer(desc)
     renderer.render(64, 48)  # builds the programs
-    traces, pov, procs = [], [], []
+    traces, pov, procs, pov_backend = [], [], [], []
     with tempfile.TemporaryDirectory() as tmpdir:
         tmp = Path(tmpdir)
         pov_file = tmp / "scene.pov"
@@ -75,6 +78,7 @@ def bench_scene(scene: Path, w: int, h: int, repeats: int, have_povray: bool) ->
             procs.append(pyrt_process(scene, w, h, tmp))
             if have_povray:
                 pov.append(povray_run(pov_file, w, h, tmp))
+                pov_backend.append(pyrt_process(scene, w, h, tmp, "povray"))
     trace_s = statistics.median(s.trace_seconds for s in traces)
     s = traces[0]
     pov_way = s.primary_rays + s.reflected_rays
@@ -94,7 +98,8 @@ def bench_scene(scene: Path, w: int, h: int, repeats: int, have_povray: bool) ->
     pov_rays = pov[0][2]
     pov_rate = pov_rays / pov_trace / 1e6
     print(f"  povray trace {pov_trace * 1e3:7.1f} ms  {pov_rays} rays: {pov_rate:6.2f} Mrays/s; "
-          f"process {pov_wall:.2f} s wall (2 threads)")
+          f"process {pov_wall:.2f} s wall (2 threads); pyrt render --backend povray "
+          f"{statistics.median(pov_backend):.2f} s")
     ratio = (pov_way / trace_s / 1e6) / pov_rate
     print(f"  trace: pyrt {ratio:.2f}x POV-Ray's Mrays/s (target >= 10x: "
           f"{'met' if ratio >= 10 else 'NOT met'})")
