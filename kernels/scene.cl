@@ -17,7 +17,11 @@
  *   obj_r             (m, PYRT_OBJ_REALS): object_from_world (12, identity when none), the
  *                     reference point (3, object space), then the shape's parameters, and
  *                     at PYRT_BOUND a world-space sphere holding the object (pack.py)
- *   tri_r             (F, 9) reals: the vertices a, b, c of every mesh face, in its mesh's space
+ *   tri_r             (F, 9) reals: the vertices a, b, c of every mesh face, in its mesh's space,
+ *                     each mesh's faces in its BVH's order
+ *   bvh_box, bvh_node every mesh's BVH (triangle.cl); obj_i[4k + 2] is mesh k's first face
+ *                     and obj_i[4k + 3] its root node
+ *   tri_face          (F) int: face f's index within its mesh (the primitive id)
  * Object k is geometry id k. A ray with a NaN or Inf component or a zero direction misses
  * everything.
  */
@@ -56,7 +60,8 @@
     __global const real *t_min_buf, const uint tmin_stride,                                  \
     __global const real *t_max_buf, const uint tmax_stride,                                  \
     __global const int *obj_i, __global const wide *obj_r, const int n_obj,                  \
-    __global const real *tri_r, const ulong n_rays
+    __global const real *tri_r, __global const real *bvh_box, __global const int *bvh_node,  \
+    __global const int *tri_face, const ulong n_rays
 
 /* Ray index of lane l of work-item w, clamped to the last ray so that padding lanes read valid
  * memory (their results are never stored). */
@@ -319,10 +324,9 @@ typedef struct {
 
 /* Keep the crossing where it is nearer. Objects are visited in id order and only a strictly
  * nearer crossing replaces the best, so ties go to the lower geometry id. */
-PYRT_FN void pyrt_offer(pyrt_best *b, realv t, realv tl, int k, int type, idxv part,
-                        vec2 bary, realv t_min, pyrt_local_ray lr)
+PYRT_FN void pyrt_take(pyrt_best *b, maskv better, realv t, realv tl, int k, int type,
+                       idxv part, vec2 bary, pyrt_local_ray lr)
 {
-    maskv better = t > t_min && t < b->t;
     b->t = better ? t : b->t;
     b->k = better ? (idxv)k : b->k;
     b->type = better ? (idxv)type : b->type;
@@ -334,6 +338,27 @@ PYRT_FN void pyrt_offer(pyrt_best *b, realv t, realv tl, int k, int type, idxv p
 #endif
 }
 
+PYRT_FN void pyrt_offer(pyrt_best *b, realv t, realv tl, int k, int type, idxv part,
+                        vec2 bary, realv t_min, pyrt_local_ray lr)
+{
+    pyrt_take(b, t > t_min && t < b->t, t, tl, k, type, part, bary, lr);
+}
+
+/* A mesh face f (global index) of object k: nearer wins, and on an exact tie with another face
+ * of the same mesh (a ray through a shared edge or vertex) the lower face index wins, as in a
+ * loop over the faces in order, whatever order the BVH visits them in. */
+PYRT_FN void pyrt_offer_face(pyrt_best *b, realv t, int k, int f, vec2 bary, realv t_min,
+                             pyrt_local_ray lr, __global const int *tri_face)
+{
+    maskv better = t > t_min && t < b->t;
+    maskv tie = t > t_min && t == b->t && b->k == (idxv)k;
+    if (pyrt_any(tie)) {
+        idxv held = pyrt_gather_int(tri_face, tie ? b->part : (idxv)0);
+        better = better || (tie && (idxv)tri_face[f] < held);
+    }
+    pyrt_take(b, better, t, t, k, PYRT_MESH, (idxv)f, bary, lr);
+}
+
 /* Outputs: t (n) real, INFINITY on a miss; geom (n) int, −1; prim (n) int, −1; hit (n) uchar;
  * uv (n, 2) real;
  * normal (n, 3) real, world space, unit, outward (not flipped toward the ray), 0 on a miss;
@@ -343,7 +368,9 @@ PYRT_FN void pyrt_offer(pyrt_best *b, realv t, realv tl, int k, int type, idxv p
  * more exact than r) and its outputs; shared by scene_closest_hit and scene_camera_hit. */
 PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, __global const int *obj_i,
                           __global const wide *obj_r, const int n_obj,
-                          __global const real *tri_r, const ulong n_rays, __global real *t_out,
+                          __global const real *tri_r, __global const real *bvh_box,
+                          __global const int *bvh_node, __global const int *tri_face,
+                          const ulong n_rays, __global real *t_out,
                           __global int *geom_out, __global int *prim_out,
                           __global uchar *hit_out, __global real *uv_out,
                           __global real *normal_out, __global uchar *front_out)
@@ -364,14 +391,16 @@ PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, __global con
             continue;
         pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags);
         if (type == PYRT_MESH) {
-            int first = obj_i[4 * k + 2], count = obj_i[4 * k + 3];
-            for (int f = first; f < first + count; f++) {
-                __global const real *v = tri_r + (size_t)f * 9;
-                realv u, vv;
-                realv t = triangle_intersect(lr.o, lr.d, v3_uniform(v), v3_uniform(v + 3),
-                                             v3_uniform(v + 6), &u, &vv);
-                pyrt_offer(&best, t, t, k, PYRT_MESH, (idxv)f, v2(u, vv), r.t_min, lr);
-            }
+            vec3 inv = pyrt_slab_inverse(lr.d);
+            PYRT_BVH_WALK(lr.o, inv, obj_i[4 * k + 3], valid, r.t_min, best.t, false, {
+                for (int f = pyrt_f0; f < pyrt_f1; f++) {
+                    __global const real *v = tri_r + (size_t)f * 9;
+                    realv u, vv;
+                    realv t = triangle_intersect(lr.o, lr.d, v3_uniform(v), v3_uniform(v + 3),
+                                                 v3_uniform(v + 6), &u, &vv);
+                    pyrt_offer_face(&best, t, k, f, v2(u, vv), r.t_min, lr, tri_face);
+                }
+            })
             continue;
         }
         pyrt_crossings c;
@@ -392,8 +421,8 @@ PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, __global con
     /* a mesh's primitive id is the face index within the mesh */
     idxv prim = best.part;
     if (pyrt_any(best.type == PYRT_MESH)) {
-        idxv first = pyrt_gather_int(obj_i + 2, k_safe * 4);
-        prim = best.type == PYRT_MESH ? best.part - first : best.part;
+        maskv mesh = best.type == PYRT_MESH;
+        prim = mesh ? pyrt_gather_int(tri_face, mesh ? best.part : (idxv)0) : best.part;
     }
     realv t_hit = hit ? best.t : (realv)INFINITY;
     idxv geom = hit ? best.k : (idxv)(-1);
@@ -440,8 +469,9 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
 {
     size_t w = get_global_id(0);
     pyrt_ray r = PYRT_LOAD_RAYS(w);
-    pyrt_closest(w, r, w3_of(r.o), w3_of(r.d), obj_i, obj_r, n_obj, tri_r, n_rays, t_out,
-                 geom_out, prim_out, hit_out, uv_out, normal_out, front_out);
+    pyrt_closest(w, r, w3_of(r.o), w3_of(r.d), obj_i, obj_r, n_obj, tri_r, bvh_box, bvh_node,
+                 tri_face, n_rays, t_out, geom_out, prim_out, hit_out, uv_out, normal_out,
+                 front_out);
 }
 
 /* Camera rays made here, in `wide`, then intersected: POV-Ray's pixel centres (camera.cl has
@@ -486,8 +516,8 @@ __kernel void scene_camera_hit(PYRT_SCENE_ARGS, __global const wide *frame,
     dw = w3_scale(dw, (wide)1.0 / pyrt_sqrt_w(w3_dot(dw, dw)));
     r.o = v3_of(ow);
     r.d = v3_of(dw);
-    pyrt_closest(w, r, ow, dw, obj_i, obj_r, n_obj, tri_r, n_rays, t_out, geom_out, prim_out,
-                 hit_out, uv_out, normal_out, front_out);
+    pyrt_closest(w, r, ow, dw, obj_i, obj_r, n_obj, tri_r, bvh_box, bvh_node, tri_face, n_rays,
+                 t_out, geom_out, prim_out, hit_out, uv_out, normal_out, front_out);
     PYRT_STORE_LANES(w, {
         rays_out[6 * i] = PYRT_AT(r.o.x);
         rays_out[6 * i + 1] = PYRT_AT(r.o.y);
@@ -517,7 +547,8 @@ PYRT_FN idxv pyrt_in_window(realv t, realv t_min, realv t_max)
 /* The crossings of every object in each lane's window, counted; with stop, the loop ends
  * once every lane has one (any hit). */
 PYRT_FN idxv pyrt_tally(pyrt_ray r, __global const int *obj_i, __global const wide *obj_r,
-                        int n_obj, __global const real *tri_r, bool stop)
+                        int n_obj, __global const real *tri_r, __global const real *bvh_box,
+                        __global const int *bvh_node, bool stop)
 {
     wvec3 ow = w3_of(r.o), dw = w3_of(r.d);
     idxv count = (idxv)0;
@@ -534,16 +565,18 @@ PYRT_FN idxv pyrt_tally(pyrt_ray r, __global const int *obj_i, __global const wi
             continue;
         pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags);
         if (type == PYRT_MESH) {
-            int first = obj_i[4 * k + 2], n_faces = obj_i[4 * k + 3];
-            for (int f = first; f < first + n_faces; f++) {
-                if (stop && !pyrt_any(valid && count == 0))
-                    break;
-                __global const real *v = tri_r + (size_t)f * 9;
-                realv u, vv;
-                realv t = triangle_intersect(lr.o, lr.d, v3_uniform(v), v3_uniform(v + 3),
-                                             v3_uniform(v + 6), &u, &vv);
-                count += pyrt_in_window(t, r.t_min, r.t_max);
-            }
+            vec3 inv = pyrt_slab_inverse(lr.d);
+            maskv active = stop ? valid && count == 0 : valid;
+            PYRT_BVH_WALK(lr.o, inv, obj_i[4 * k + 3], active, r.t_min, r.t_max,
+                          stop && !pyrt_any(valid && count == 0), {
+                for (int f = pyrt_f0; f < pyrt_f1; f++) {
+                    __global const real *v = tri_r + (size_t)f * 9;
+                    realv u, vv;
+                    realv t = triangle_intersect(lr.o, lr.d, v3_uniform(v), v3_uniform(v + 3),
+                                                 v3_uniform(v + 6), &u, &vv);
+                    count += pyrt_in_window(t, r.t_min, r.t_max);
+                }
+            })
             continue;
         }
         pyrt_crossings c;
@@ -560,7 +593,8 @@ PYRT_FN idxv pyrt_tally(pyrt_ray r, __global const int *obj_i, __global const wi
 __kernel void scene_any_hit(PYRT_SCENE_ARGS, __global uchar *occluded_out)
 {
     size_t w = get_global_id(0);
-    idxv count = pyrt_tally(PYRT_LOAD_RAYS(w), obj_i, obj_r, n_obj, tri_r, true);
+    idxv count = pyrt_tally(PYRT_LOAD_RAYS(w), obj_i, obj_r, n_obj, tri_r, bvh_box, bvh_node,
+                             true);
     PYRT_STORE_LANES(w, { occluded_out[i] = PYRT_AT(count) > 0 ? 1 : 0; },
                      { pyrt_store_uchar_block(count > 0 ? (idxv)1 : (idxv)0, occluded_out + i0); })
 }
@@ -569,7 +603,8 @@ __kernel void scene_any_hit(PYRT_SCENE_ARGS, __global uchar *occluded_out)
 __kernel void scene_count(PYRT_SCENE_ARGS, __global int *count_out)
 {
     size_t w = get_global_id(0);
-    idxv count = pyrt_tally(PYRT_LOAD_RAYS(w), obj_i, obj_r, n_obj, tri_r, false);
+    idxv count = pyrt_tally(PYRT_LOAD_RAYS(w), obj_i, obj_r, n_obj, tri_r, bvh_box, bvh_node,
+                             false);
     PYRT_STORE_LANES(w, { count_out[i] = (int)PYRT_AT(count); },
                      { pyrt_store_int_block(count, count_out + i0); })
 }
@@ -608,19 +643,21 @@ __kernel void scene_list(PYRT_SCENE_ARGS, __global const long *offsets, __global
         __global const wide *rec = pyrt_record(obj_r, k);
         pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags);
         if (type == PYRT_MESH) {
-            int f0 = obj_i[4 * k + 2], n_faces = obj_i[4 * k + 3];
-            for (int f = f0; f < f0 + n_faces; f++) {
-                __global const real *v = tri_r + (size_t)f * 9;
-                real u, vv;
-                real t = triangle_intersect(lr.o, lr.d, v3_uniform(v), v3_uniform(v + 3),
-                                            v3_uniform(v + 6), &u, &vv);
-                if (pyrt_t_in_window(t, r.t_min, r.t_max)) {
-                    vec3 n = pyrt_surface(ow, dw, v3_zero(), k, PYRT_MESH, f, t, v2(u, vv),
-                                          obj_i + 1, obj_r, tri_r, &uv);
-                    pyrt_list_put(first + count++, t, k, f - f0, n, t_out, geom_out, prim_out,
-                                  normal_out);
+            vec3 inv = pyrt_slab_inverse(lr.d);
+            PYRT_BVH_WALK(lr.o, inv, obj_i[4 * k + 3], true, r.t_min, r.t_max, false, {
+                for (int f = pyrt_f0; f < pyrt_f1; f++) {
+                    __global const real *v = tri_r + (size_t)f * 9;
+                    real u, vv;
+                    real t = triangle_intersect(lr.o, lr.d, v3_uniform(v), v3_uniform(v + 3),
+                                                v3_uniform(v + 6), &u, &vv);
+                    if (pyrt_t_in_window(t, r.t_min, r.t_max)) {
+                        vec3 n = pyrt_surface(ow, dw, v3_zero(), k, PYRT_MESH, f, t, v2(u, vv),
+                                              obj_i + 1, obj_r, tri_r, &uv);
+                        pyrt_list_put(first + count++, t, k, tri_face[f], n, t_out, geom_out,
+                                      prim_out, normal_out);
+                    }
                 }
-            }
+            })
             continue;
         }
         pyrt_crossings c;

@@ -67,3 +67,84 @@ PYRT_FN vec3 triangle_normal(vec3 a, vec3 b, vec3 c)
 {
     return v3_cross(v3_sub(b, a), v3_sub(c, a));
 }
+
+/* ---- meshes: a BVH per mesh (pyrt/bvh.py builds it; pack.py places it) ------------------
+ * Node k: box bvh_box[6k .. 6k+5] = lo xyz, hi xyz (real, widened on the host by a few ulps so
+ * that rounding never loses a triangle), bvh_node[2k], bvh_node[2k+1] = (a, b): an inner node
+ * has children a and b (b > 0); a leaf holds the −b triangles a, a + 1, … of tri_r. Indices
+ * are global (all meshes share the buffers). The traversal is uniform over the work-item's
+ * lanes (a packet): a node is visited when any active lane's ray meets its box within that
+ * lane's current window, nearer child first. */
+#define PYRT_BVH_STACK 128
+
+/* 1/d with zero components mapped to a large finite value of their sign: slab distances then
+ * stay finite, never 0·inf = NaN, for rays parallel to a box face. */
+PYRT_FN vec3 pyrt_slab_inverse(vec3 d)
+{
+    const real big = R(1e30);
+    realv x = d.x != R(0.0) ? R(1.0) / d.x : pyrt_copysign((realv)big, d.x);
+    realv y = d.y != R(0.0) ? R(1.0) / d.y : pyrt_copysign((realv)big, d.y);
+    realv z = d.z != R(0.0) ? R(1.0) / d.z : pyrt_copysign((realv)big, d.z);
+    return v3(x, y, z);
+}
+
+/* Lanes whose ray o + t·d meets box b with t_lo ≤ t ≤ t_hi; *entry = the entry t. The far
+ * distance is widened by 1 + 4·eps (Ize 2013: the slab distances' rounding). */
+PYRT_FN maskv pyrt_box_hit(__global const real *b, vec3 o, vec3 inv, realv t_lo, realv t_hi,
+                          realv *entry)
+{
+    realv ax = (b[0] - o.x) * inv.x, bx = (b[3] - o.x) * inv.x;
+    realv ay = (b[1] - o.y) * inv.y, by = (b[4] - o.y) * inv.y;
+    realv az = (b[2] - o.z) * inv.z, bz = (b[5] - o.z) * inv.z;
+    realv near = pyrt_max(pyrt_max(pyrt_min(ax, bx), pyrt_min(ay, by)), pyrt_min(az, bz));
+    realv far = pyrt_min(pyrt_min(pyrt_max(ax, bx), pyrt_max(ay, by)), pyrt_max(az, bz));
+    far = far * (R(1.0) + R(4.0) * REAL_EPS);
+    *entry = near;
+    return pyrt_max(near, t_lo) <= pyrt_min(far, t_hi);
+}
+
+/* Visit the leaves of the BVH rooted at `root` that some lane of `active` may reach with t in
+ * [T_LO, T_HI] (T_HI is re-read at every box, so a closest-hit search shrinks it): the block
+ * (the variadic rest, so that it may hold commas) runs with `pyrt_f0`, `pyrt_f1` the leaf's
+ * triangle range; STOP (evaluated after each leaf) ends the walk early. */
+#define PYRT_BVH_WALK(O, INV, ROOT, ACTIVE, T_LO, T_HI, STOP, ...)                         \
+    {                                                                                       \
+        int pyrt_stack[PYRT_BVH_STACK];                                                     \
+        int pyrt_sp = 0;                                                                    \
+        realv pyrt_entry;                                                                   \
+        int pyrt_cur = pyrt_any((ACTIVE) && pyrt_box_hit(bvh_box + 6 * (size_t)(ROOT), (O),  \
+                                                         (INV), (T_LO), (T_HI),             \
+                                                         &pyrt_entry))                      \
+                           ? (ROOT) : -1;                                                   \
+        while (pyrt_cur >= 0) {                                                             \
+            int pyrt_a = bvh_node[2 * pyrt_cur], pyrt_b = bvh_node[2 * pyrt_cur + 1];        \
+            if (pyrt_b <= 0) {                                                              \
+                int pyrt_f0 = pyrt_a, pyrt_f1 = pyrt_a - pyrt_b;                            \
+                __VA_ARGS__                                                                 \
+                if (STOP)                                                                   \
+                    break;                                                                  \
+                pyrt_cur = pyrt_sp > 0 ? pyrt_stack[--pyrt_sp] : -1;                        \
+                continue;                                                                   \
+            }                                                                               \
+            realv pyrt_ea, pyrt_eb;                                                         \
+            maskv pyrt_ha = (ACTIVE) && pyrt_box_hit(bvh_box + 6 * (size_t)pyrt_a, (O), (INV), \
+                                                     (T_LO), (T_HI), &pyrt_ea);             \
+            maskv pyrt_hb = (ACTIVE) && pyrt_box_hit(bvh_box + 6 * (size_t)pyrt_b, (O), (INV), \
+                                                     (T_LO), (T_HI), &pyrt_eb);             \
+            bool pyrt_ga = pyrt_any(pyrt_ha), pyrt_gb = pyrt_any(pyrt_hb);                  \
+            if (pyrt_ga && pyrt_gb) {                                                       \
+                real pyrt_na = pyrt_reduce_min(pyrt_ha ? pyrt_ea : (realv)INFINITY);        \
+                real pyrt_nb = pyrt_reduce_min(pyrt_hb ? pyrt_eb : (realv)INFINITY);        \
+                int pyrt_far = pyrt_na <= pyrt_nb ? pyrt_b : pyrt_a;                        \
+                pyrt_cur = pyrt_na <= pyrt_nb ? pyrt_a : pyrt_b;                            \
+                if (pyrt_sp < PYRT_BVH_STACK)                                               \
+                    pyrt_stack[pyrt_sp++] = pyrt_far;                                       \
+            } else if (pyrt_ga) {                                                           \
+                pyrt_cur = pyrt_a;                                                          \
+            } else if (pyrt_gb) {                                                           \
+                pyrt_cur = pyrt_b;                                                          \
+            } else {                                                                        \
+                pyrt_cur = pyrt_sp > 0 ? pyrt_stack[--pyrt_sp] : -1;                        \
+            }                                                                               \
+        }                                                                                   \
+    }

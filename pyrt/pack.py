@@ -1,7 +1,8 @@
 """The one module that knows the scene kernels' buffer layouts (see kernels/scene.cl).
 
 Object k of the scene is record k: its object-from-world transform (identity when there is
-none), a reference point and the shape's parameters relative to it.
+none), a reference point and the shape's parameters relative to it. Meshes (and triangles)
+also get a BVH each (pyrt/bvh.py), their faces stored in its order.
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import bvh as bvh_build
 from .geometry import Geometry
 
 TYPE_IDS = {"sphere": 0, "plane": 1, "box": 2, "cylinder": 3, "cone": 4, "disc": 5, "mesh": 6,
@@ -25,7 +27,16 @@ _IDENTITY = np.eye(4)[:3].reshape(12)
 class PackedScene:
     obj_i: np.ndarray   # (M, 4) int32: type, flags, first triangle, triangle count
     obj_r: np.ndarray   # (M, 28) wide: object_from_world 3x4, reference point, parameters
-    tri_r: np.ndarray   # (F, 9) real: a, b, c (at least one row: OpenCL has no empty buffers)
+    tri_r: np.ndarray   # (F, 9) real: a, b, c (at least one row: OpenCL has no empty buffers),
+                        # each mesh's faces in its BVH's order
+    bvh_box: np.ndarray   # (N, 6) real: every mesh's BVH nodes, lo xyz, hi xyz
+    bvh_node: np.ndarray  # (N, 2) int32: children (a, b > 0) or leaf (first face, −count)
+    tri_face: np.ndarray  # (F,) int32: each face's index within its mesh
+
+    @property
+    def nbytes(self) -> int:
+        return sum(a.nbytes for a in (self.obj_i, self.obj_r, self.tri_r, self.bvh_box,
+                                      self.bvh_node, self.tri_face))
 
 
 def _record(obj: Geometry) -> tuple[int, np.ndarray, list[float], bool]:
@@ -77,6 +88,8 @@ def _object_bound(obj: Geometry) -> tuple[np.ndarray, float] | None:
     if kind == "torus":
         return np.zeros(3), p["major_radius"] + p["minor_radius"]
     if kind in ("triangle", "mesh"):
+        if len(p["faces"]) == 0:
+            return np.zeros(3), 0.0
         v = p["vertices"][np.unique(p["faces"])]
         c = (v.min(axis=0) + v.max(axis=0)) / 2
         return c, float(np.sqrt(((v - c) ** 2).sum(axis=1).max()))
@@ -109,13 +122,43 @@ def _world_plane(prm: list[float], object_from_world: np.ndarray) -> list[float]
     return [*(a.T @ n), d - float(n @ t)]
 
 
+def _mesh_bvh(tri: np.ndarray, dtype) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+                                              np.ndarray]:
+    """(faces reordered (F, 9) real, their original indices, node boxes (N, 6) real, nodes)
+    for one mesh's triangles (F, 3, 3) float64. Boxes are taken over the vertices as rounded to
+    the kernel's precision, then widened outward by a few ulps of their magnitude, so that a
+    box never excludes a point its triangles reach."""
+    if len(tri) == 0:  # one empty leaf whose box no ray meets
+        empty = np.array([[np.inf] * 3 + [-np.inf] * 3], dtype)
+        return np.zeros((0, 9)), np.zeros(0, np.int32), empty, np.zeros((1, 2), np.int32)
+    rounded = tri.astype(dtype).astype(np.float64)
+    tree = bvh_build.build(rounded)
+    if tree.depth > bvh_build.MAX_DEPTH:
+        raise ValueError(f"the mesh's BVH is {tree.depth} levels deep (the kernels' stack holds "
+                         f"{bvh_build.MAX_DEPTH}): the mesh is too degenerate")
+    eps = float(np.finfo(dtype).eps)
+    box = tree.box.copy()
+    pad = 8 * eps * (np.abs(box[:, :3]) + np.abs(box[:, 3:]) + (box[:, 3:] - box[:, :3]))
+    box[:, :3] -= pad
+    box[:, 3:] += pad
+    lo = box[:, :3].astype(dtype)
+    hi = box[:, 3:].astype(dtype)
+    lo = np.where(lo > box[:, :3], np.nextafter(lo, dtype(-np.inf)), lo)
+    hi = np.where(hi < box[:, 3:], np.nextafter(hi, dtype(np.inf)), hi)
+    faces = tri[tree.order].reshape(-1, 9)
+    return faces, tree.order.astype(np.int32), np.concatenate([lo, hi], axis=1), tree.node
+
+
 def pack(objects: tuple[Geometry, ...], dtype, record_dtype) -> PackedScene:
     m = len(objects)
     obj_i = np.zeros((max(m, 1), 4), np.int32)
     obj_r = np.zeros((max(m, 1), OBJ_REALS))
     obj_r[:, :12] = _IDENTITY
     triangles = [np.zeros((0, 9))]
-    n_tri = 0
+    faces_of = [np.zeros(0, np.int32)]
+    boxes = [np.zeros((0, 6), dtype)]
+    nodes = [np.zeros((0, 2), np.int32)]
+    n_tri = n_node = 0
     for k, obj in enumerate(objects):
         flags = 0
         if obj.transform is not None:
@@ -124,9 +167,19 @@ def pack(objects: tuple[Geometry, ...], dtype, record_dtype) -> PackedScene:
         obj_r[k, BOUND - 1:BOUND + 4] = _world_bound(obj)
         if obj.kind in ("triangle", "mesh"):
             v, f = obj.params["vertices"], obj.params["faces"]
-            obj_i[k] = [TYPE_IDS["mesh"], flags, n_tri, len(f)]
-            triangles.append(v[f].reshape(-1, 9))
+            tri, face_ids, box, node = _mesh_bvh(v[f], np.dtype(dtype).type)
+            obj_i[k] = [TYPE_IDS["mesh"], flags, n_tri, n_node]
+            # global indices: leaves point into tri_r, inner nodes into bvh_node
+            inner = node[:, 1] > 0
+            node = node.astype(np.int64)
+            node[inner] += n_node
+            node[~inner, 0] += n_tri
+            triangles.append(tri)
+            faces_of.append(face_ids)
+            boxes.append(box)
+            nodes.append(node.astype(np.int32))
             n_tri += len(f)
+            n_node += len(node)
             continue
         type_id, ref, prm, is_open = _record(obj)
         if obj.kind == "plane":
@@ -137,5 +190,11 @@ def pack(objects: tuple[Geometry, ...], dtype, record_dtype) -> PackedScene:
         obj_r[k, 12:15] = ref
         obj_r[k, PRM:PRM + len(prm)] = prm
     tri_r = np.concatenate(triangles) if n_tri else np.zeros((1, 9))
+    tri_face = np.concatenate(faces_of) if n_tri else np.zeros(1, np.int32)
+    bvh_box = np.concatenate(boxes) if n_node else np.zeros((1, 6), dtype)
+    bvh_node = np.concatenate(nodes) if n_node else np.zeros((1, 2), np.int32)
     return PackedScene(obj_i, np.ascontiguousarray(obj_r, dtype=record_dtype),
-                       np.ascontiguousarray(tri_r, dtype=dtype))
+                       np.ascontiguousarray(tri_r, dtype=dtype),
+                       np.ascontiguousarray(bvh_box, dtype=dtype),
+                       np.ascontiguousarray(bvh_node, dtype=np.int32),
+                       np.ascontiguousarray(tri_face, dtype=np.int32))

@@ -68,7 +68,8 @@ class _Launch:
         self.precision = precision
         self.scene_bufs = [buffers.input_buffer(self.cd, a) for a in
                            (packed.obj_i, packed.obj_r)]
-        self.tri_buf = buffers.input_buffer(self.cd, packed.tri_r)
+        self.mesh_bufs = [buffers.input_buffer(self.cd, a) for a in
+                          (packed.tri_r, packed.bvh_box, packed.bvh_node, packed.tri_face)]
 
     def program(self, n_lanes: int, surface: bool = True):
         key = (n_lanes, surface)
@@ -91,8 +92,8 @@ class _Launch:
         for src in (b.tmin, b.tmax):
             args += [buffers.input_buffer(self.cd, src.chunk(start, stop)), np.uint32(src.stride)]
         obj_i, obj_r = self.scene_bufs
-        args += [obj_i, obj_r, np.int32(self.n_obj),
-                 self.tri_buf, np.uint64(stop - start)]
+        args += [obj_i, obj_r, np.int32(self.n_obj), *self.mesh_bufs,
+                 np.uint64(stop - start)]
         return args
 
     def run(self, name: str, start: int, stop: int, outputs: list[np.ndarray], extra=(),

@@ -133,6 +133,26 @@ class Scene:
         v, f = g.mesh_arrays(vertices, faces)
         return self._add("mesh", {"vertices": v, "faces": f}, transform, name)
 
+    def stats(self, dtype=np.float32) -> dict:
+        """What the scene holds on a device for ``dtype`` queries: object, triangle and BVH node
+        counts, and the bytes of the packed buffers (records, faces, BVHs), built if needed."""
+        from .pack import pack
+        from .precision import resolve_dtype
+
+        dt, _ = resolve_dtype(dtype)
+        rec = np.dtype(np.float64)
+        key = (self._version, dt.str, rec.str)
+        packed = self._packed.get(key)
+        if packed is None:
+            packed = pack(self.objects, dt, rec)
+            self._packed[key] = packed
+        n_tri = sum(len(o.params["faces"]) for o in self._objects
+                    if o.kind in ("mesh", "triangle"))
+        return {"objects": len(self), "triangles": n_tri,
+                "bvh_nodes": int(len(packed.bvh_node)) if n_tri else 0,
+                "bvh_bytes": int(packed.bvh_box.nbytes + packed.bvh_node.nbytes) if n_tri else 0,
+                "bytes": int(packed.nbytes)}
+
     # -- queries -------------------------------------------------------------------------------
     def cast_rays(self, rays=None, *, origins=None, directions=None, tmin=0.0, tmax=np.inf,
                   dtype=np.float32, device: DeviceLike = None, chunk_size: int | None = None,

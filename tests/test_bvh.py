@@ -1,0 +1,157 @@
+"""The mesh BVH: its structure, and hits that equal a brute-force loop over the faces."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pyrt
+from pyrt import bvh
+from pyrt import reference as ref
+
+
+def icosphere(subdivisions: int):
+    """An icosphere built here (unit radius, outward faces), independent of trimesh."""
+    t = (1 + 5 ** 0.5) / 2
+    v = [[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t], [0, -1, -t],
+         [0, 1, -t], [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]]
+    f = [[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4],
+         [11, 10, 2], [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8],
+         [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]]
+    v = [np.array(p, float) / np.linalg.norm(p) for p in v]
+    for _ in range(subdivisions):
+        cache, faces = {}, []
+
+        def mid(a, b):
+            key = (min(a, b), max(a, b))
+            if key not in cache:
+                m = v[a] + v[b]
+                v.append(m / np.linalg.norm(m))
+                cache[key] = len(v) - 1
+            return cache[key]
+        for a, b, c in f:
+            ab, bc, ca = mid(a, b), mid(b, c), mid(c, a)
+            faces += [[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]
+        f = faces
+    v = np.array(v)
+    f = np.array(f)
+    # outward: (b − a) × (c − a) along the centroid
+    n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    flip = np.einsum("ij,ij->i", n, v[f].mean(axis=1)) < 0
+    f[flip] = f[flip][:, ::-1]
+    return v, f
+
+
+def test_structure(rng):
+    tri = rng.normal(size=(5000, 3, 3))
+    tree = bvh.build(tri)
+    leaf = tree.node[:, 1] <= 0
+    counts = -tree.node[leaf, 1]
+    assert counts.sum() == len(tri) and counts.max() <= bvh.LEAF_SIZE and counts.min() >= 1
+    assert sorted(tree.order) == list(range(len(tri)))
+    # every leaf's box holds its triangles; every inner box holds its children's boxes
+    reordered = tri[tree.order]
+    for k in np.flatnonzero(leaf)[:500]:
+        a, c = tree.node[k, 0], -tree.node[k, 1]
+        pts = reordered[a:a + c].reshape(-1, 3)
+        assert np.all(pts >= tree.box[k, :3]) and np.all(pts <= tree.box[k, 3:])
+    inner = np.flatnonzero(~leaf)
+    for side in (0, 1):
+        ch = tree.node[inner, side]
+        assert np.all(tree.box[ch, :3] >= tree.box[inner, :3])
+        assert np.all(tree.box[ch, 3:] <= tree.box[inner, 3:])
+    assert tree.depth <= bvh.MAX_DEPTH
+    again = bvh.build(tri)
+    np.testing.assert_array_equal(again.node, tree.node)  # deterministic
+
+
+def test_duplicates_stay_shallow():
+    tri = np.broadcast_to(np.eye(3), (4000, 3, 3))
+    tree = bvh.build(tri)
+    assert tree.depth <= 2 + int(np.ceil(np.log2(4000)))
+
+
+@pytest.mark.parametrize("kind", ["soup", "closed"])
+def test_hits_equal_a_brute_force_loop(kind, dtype, rng):
+    if kind == "soup":
+        v = rng.normal(size=(3000, 3))
+        f = rng.integers(0, len(v), (1000, 3))
+        f = f[(f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 0] != f[:, 2])]
+    else:
+        v, f = icosphere(3)
+    scene = pyrt.Scene()
+    m = pyrt.math.povray_transform([{"scale": [1.2, 0.8, 1]}, {"rotate": [10, 20, 30]}])
+    scene.add_mesh(v, f, transform=m)
+    o = rng.normal(size=(4000, 3)) * 4
+    d = rng.normal(size=(4000, 3)) * 0.4 - o * 0.25
+    hits = scene.cast_rays(origins=o.astype(dtype), directions=d.astype(dtype), dtype=dtype)
+    o64, d64 = o.astype(dtype).astype(float), d.astype(dtype).astype(float)
+    # rays within rounding of an edge may go either way in another formulation: leave out
+    # those whose answer a relative nudge of the direction changes
+    stable, (t_ref, g_ref, p_ref, _) = ref.stable_rays(
+        scene.objects, o64, d64, 1e-5 if dtype == np.float32 else 1e-12, same_count=True)
+    assert stable.mean() > 0.97
+    np.testing.assert_array_equal(hits.hit[stable], np.isfinite(t_ref[stable]))
+    np.testing.assert_array_equal(hits.primitive_ids[stable], p_ref[stable])
+    ok = np.isfinite(t_ref) & stable
+    # the error of t is a few ulps of the origin's distance, in units of |d|
+    scale = np.linalg.norm(o64, axis=1) / np.linalg.norm(d64, axis=1) + t_ref
+    eps = np.finfo(dtype).eps
+    assert np.all(np.abs(hits.t_hit[ok] - t_ref[ok]) <= 64 * eps * scale[ok])
+    counts = scene.count_intersections(origins=o.astype(dtype), directions=d.astype(dtype),
+                                       dtype=dtype)
+    want = ref.count(ref.crossings(scene.objects, o64, d64), len(o))
+    np.testing.assert_array_equal(counts[stable], want[stable])
+
+
+def test_shared_edges_vertices_and_inside_never_miss(dtype):
+    v, f = icosphere(3)
+    scene = pyrt.Scene()
+    scene.add_mesh(v, f)
+    origin = np.array([0.3, 2.9, -3.7])
+    # aim at every vertex and edge midpoint whose faces all face the origin (the silhouette's
+    # own edges are grazing: a hit there is not well posed)
+    normal = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    facing = np.einsum("ij,ij->i", normal, origin - v[f[:, 0]]) > 0
+    edge_faces: dict = {}
+    vertex_faces: dict = {}
+    for k, face in enumerate(f):
+        for a, b in ((face[0], face[1]), (face[1], face[2]), (face[2], face[0])):
+            edge_faces.setdefault((min(a, b), max(a, b)), []).append(k)
+        for a in face:
+            vertex_faces.setdefault(a, []).append(k)
+    targets = [v[a] for a, ks in vertex_faces.items() if facing[ks].all()]
+    targets += [(v[a] + v[b]) / 2 for (a, b), ks in edge_faces.items() if facing[ks].all()]
+    targets = np.array(targets)
+    assert len(targets) > 500
+    hits = scene.cast_rays(origins=origin, directions=targets - origin, dtype=dtype)
+    assert hits.hit.all()
+    # from inside: through every vertex and edge the ray crosses (each face that shares the
+    # point counts it), and in a random direction exactly once
+    inner = np.array([0.01, -0.02, 0.03])
+    dirs = np.concatenate([v, (v[f[:, 0]] + v[f[:, 1]]) / 2]) - inner
+    assert np.all(scene.count_intersections(origins=inner, directions=dirs, dtype=dtype) >= 1)
+    assert scene.test_occlusions(origins=inner, directions=dirs, dtype=dtype).all()
+    assert scene.cast_rays(origins=inner, directions=dirs, dtype=dtype).hit.all()
+    rand = np.random.default_rng(5).normal(size=(2000, 3))
+    assert np.all(scene.count_intersections(origins=inner, directions=rand, dtype=dtype) == 1)
+
+
+def test_exact_ties_go_to_the_lower_face():
+    tri = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], float)
+    v = np.concatenate([tri + [5 * k, 0, 0] for k in range(40)] + [tri])  # face 40 = face 0
+    f = np.arange(len(v)).reshape(-1, 3)
+    scene = pyrt.Scene()
+    scene.add_mesh(v, f[::-1].copy())  # the duplicate pair is faces 0 and 40, reversed
+    h = scene.cast_rays(origins=[0.2, 0.2, -1], directions=[0, 0, 1])
+    assert h.primitive_ids[()] == 0
+
+
+def test_empty_and_tiny_meshes():
+    scene = pyrt.Scene()
+    scene.add_mesh(np.zeros((3, 3)), np.zeros((0, 3), int))
+    scene.add_triangle([0, 0, 1], [1, 0, 1], [0, 1, 1])
+    h = scene.cast_rays(origins=[0.2, 0.2, 0], directions=[[0, 0, 1], [0, 0, -1]])
+    np.testing.assert_array_equal(h.geometry_ids, [1, -1])
+    stats = scene.stats()
+    assert stats["triangles"] == 1 and stats["bvh_nodes"] == 2 and stats["bvh_bytes"] > 0
