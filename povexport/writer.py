@@ -46,7 +46,7 @@ def _camera(cam, width: int, height: int) -> list[str]:
     return out
 
 
-def _shape(obj) -> str:
+def _shape(obj, scene_path=None) -> str:
     p = obj.params
     v = sdl_vector
     n = sdl_number
@@ -73,8 +73,14 @@ def _shape(obj) -> str:
     if kind == "triangle":
         return f"triangle {{ {v(p['a'])}, {v(p['b'])}, {v(p['c'])}"
     if kind == "mesh":
-        verts = np.asarray(p["vertices"], np.float64)
-        faces = np.asarray(p["faces"], np.int64)
+        if "file" in p:  # the file's triangles, written out: the .pov reads no files
+            from pyrt.meshfile import load_mesh
+            from pyrt.scenefile import mesh_file_path
+
+            verts, faces = load_mesh(mesh_file_path(obj, scene_path))
+        else:
+            verts = np.asarray(p["vertices"], np.float64)
+            faces = np.asarray(p["faces"], np.int64)
         vv = ", ".join(v(row) for row in verts)
         ff = ", ".join(v(row) for row in faces)
         return (f"mesh2 {{\n  vertex_vectors {{ {len(verts)}, {vv} }}\n"
@@ -144,7 +150,7 @@ def to_pov(scene, width: int, height: int, *, aov: str | None = None) -> str:
     for k, obj in enumerate(scene.objects):
         label = safe_comment(obj.name)
         out.append(f"// object {k}" + (f": {label}" if label else ""))
-        body = [_shape(obj)]
+        body = [_shape(obj, scene.path)]
         if aov is None:
             body.append(f"  {_beauty_texture(obj)}")
         elif aov == "id":

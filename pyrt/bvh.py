@@ -62,12 +62,12 @@ def _highest_bit(x: np.ndarray) -> np.ndarray:
 
 
 def build(triangles: np.ndarray) -> BVH:
-    """The BVH of ``triangles`` (F, 3, 3) float64 (F ≥ 1)."""
-    tri = np.asarray(triangles, np.float64)
+    """The BVH of ``triangles`` (F, 3, 3) float (F ≥ 1); boxes in float64."""
+    tri = np.asarray(triangles)
     n = len(tri)
     # elementwise over the 3 vertices: a reduction over the middle axis is 10x slower
-    tri_lo = np.minimum(np.minimum(tri[:, 0], tri[:, 1]), tri[:, 2])
-    tri_hi = np.maximum(np.maximum(tri[:, 0], tri[:, 1]), tri[:, 2])
+    tri_lo = np.minimum(np.minimum(tri[:, 0], tri[:, 1]), tri[:, 2]).astype(np.float64)
+    tri_hi = np.maximum(np.maximum(tri[:, 0], tri[:, 1]), tri[:, 2]).astype(np.float64)
     codes = morton_codes((tri_lo + tri_hi) * 0.5)
     order = np.argsort(codes, kind="stable")
     codes = codes[order]

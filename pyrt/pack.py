@@ -90,7 +90,9 @@ def _object_bound(obj: Geometry) -> tuple[np.ndarray, float] | None:
     if kind in ("triangle", "mesh"):
         if len(p["faces"]) == 0:
             return np.zeros(3), 0.0
-        v = p["vertices"][np.unique(p["faces"])]
+        used = np.zeros(len(p["vertices"]), bool)
+        used[p["faces"].reshape(-1)] = True  # a mask, not np.unique: no sort of 3F indices
+        v = p["vertices"][used]
         c = (v.min(axis=0) + v.max(axis=0)) / 2
         return c, float(np.sqrt(((v - c) ** 2).sum(axis=1).max()))
     return None
@@ -131,7 +133,7 @@ def _mesh_bvh(tri: np.ndarray, dtype) -> tuple[np.ndarray, np.ndarray, np.ndarra
     if len(tri) == 0:  # one empty leaf whose box no ray meets
         empty = np.array([[np.inf] * 3 + [-np.inf] * 3], dtype)
         return np.zeros((0, 9)), np.zeros(0, np.int32), empty, np.zeros((1, 2), np.int32)
-    rounded = tri.astype(dtype).astype(np.float64)
+    rounded = tri.astype(dtype)
     tree = bvh_build.build(rounded)
     if tree.depth > bvh_build.MAX_DEPTH:
         raise ValueError(f"the mesh's BVH is {tree.depth} levels deep (the kernels' stack holds "
@@ -145,7 +147,7 @@ def _mesh_bvh(tri: np.ndarray, dtype) -> tuple[np.ndarray, np.ndarray, np.ndarra
     hi = box[:, 3:].astype(dtype)
     lo = np.where(lo > box[:, :3], np.nextafter(lo, dtype(-np.inf)), lo)
     hi = np.where(hi < box[:, 3:], np.nextafter(hi, dtype(np.inf)), hi)
-    faces = tri[tree.order].reshape(-1, 9)
+    faces = rounded.reshape(-1, 9)[tree.order]
     return faces, tree.order.astype(np.int32), np.concatenate([lo, hi], axis=1), tree.node
 
 
@@ -189,7 +191,8 @@ def pack(objects: tuple[Geometry, ...], dtype, record_dtype) -> PackedScene:
         obj_i[k] = [type_id, flags, 0, 0]
         obj_r[k, 12:15] = ref
         obj_r[k, PRM:PRM + len(prm)] = prm
-    tri_r = np.concatenate(triangles) if n_tri else np.zeros((1, 9))
+    tri_r = (np.concatenate([t.astype(dtype, copy=False) for t in triangles]) if n_tri
+             else np.zeros((1, 9)))
     tri_face = np.concatenate(faces_of) if n_tri else np.zeros(1, np.int32)
     bvh_box = np.concatenate(boxes) if n_node else np.zeros((1, 6), dtype)
     bvh_node = np.concatenate(nodes) if n_node else np.zeros((1, 2), np.int32)

@@ -127,11 +127,28 @@ class Scene:
                                       "faces": np.array([[0, 1, 2]], dtype=np.int32)},
                          transform, name)
 
-    def add_mesh(self, vertices, faces, *, transform=None, name=None) -> int:
-        """A triangle mesh: ``vertices`` (V, 3) float, ``faces`` (F, 3) int indices. Each face's
-        geometric normal is (v1 − v0) × (v2 − v0); ``primitive_ids`` are face indices."""
+    def add_mesh(self, vertices, faces=None, *, transform=None, name=None) -> int:
+        """A triangle mesh: ``vertices`` (V, 3) float, ``faces`` (F, 3) int indices, or a
+        ``trimesh.Trimesh`` as ``vertices`` (faces omitted). Each face's geometric normal is
+        (v1 − v0) × (v2 − v0); ``primitive_ids`` are face indices. A BVH over the faces is
+        built when a query first needs it."""
+        from .meshfile import is_trimesh
+
+        if faces is None:
+            if not is_trimesh(vertices):
+                raise TypeError("add_mesh needs faces, unless vertices is a trimesh.Trimesh")
+            vertices, faces = vertices.vertices, vertices.faces
         v, f = g.mesh_arrays(vertices, faces)
         return self._add("mesh", {"vertices": v, "faces": f}, transform, name)
+
+    def add_mesh_file(self, path, *, transform=None, name=None) -> int:
+        """A mesh read from a file (OBJ, PLY, STL, glTF/GLB, OFF, … through trimesh, the
+        ``mesh`` extra); several meshes in one file are merged. ValueError naming the file when
+        it is missing, unreadable or holds no triangles."""
+        from .meshfile import load_mesh
+
+        v, f = load_mesh(path)
+        return self.add_mesh(v, f, transform=transform, name=name)
 
     def stats(self, dtype=np.float32) -> dict:
         """What the scene holds on a device for ``dtype`` queries: object, triangle and BVH node

@@ -124,8 +124,8 @@ class SceneDescription:
             if shadow_casters_only and obj.no_shadow:
                 continue
             try:
-                _add(scene, obj)
-            except (TypeError, ValueError) as exc:
+                _add(scene, obj, self.path)
+            except (TypeError, ValueError, ImportError) as exc:
                 raise SceneFileError(_where(self.path, "object", k, obj.name), str(exc)) from None
         return scene
 
@@ -158,7 +158,7 @@ OBJECT_PARAMS: dict[str, dict[str, tuple[str, bool]]] = {
              "hole_radius": (NUM, False)},
     "torus": {"major_radius": (NUM, True), "minor_radius": (NUM, True)},
     "triangle": {"a": (VEC3, True), "b": (VEC3, True), "c": (VEC3, True)},
-    "mesh": {"vertices": (VEC3_LIST, True), "faces": (INT3_LIST, True)},
+    "mesh": {"vertices": (VEC3_LIST, True), "faces": (INT3_LIST, False)},
 }
 OBJECT_KEYS = ("type", "name", "color", "finish", "transform", "no_shadow")
 
@@ -357,14 +357,11 @@ def _object(table: dict) -> SceneObject:
         raise _Bad("type", f"missing; expected one of {', '.join(OBJECT_PARAMS)}")
     kind = _value("type", STR, table["type"])
     if kind not in OBJECT_PARAMS:
-        hint = (" (mesh files come with the BVH issue; give inline vertices and faces)"
-                if kind == "mesh_file" else "")
         raise _Bad("type", f"unknown object type {kind!r}; expected one of "
-                           f"{', '.join(OBJECT_PARAMS)}{hint}")
+                           f"{', '.join(OBJECT_PARAMS)}")
     schema = OBJECT_PARAMS[kind]
     if kind == "mesh" and "file" in table:
-        raise _Bad("file", "mesh files are not supported yet (they come with the BVH "
-                           "issue); give inline vertices and faces")
+        return _mesh_file_object(table)
     unknown = sorted(set(table) - set(schema) - set(OBJECT_KEYS))
     if unknown:
         raise _Bad(unknown[0], f"unknown key for a {kind}; expected "
@@ -373,8 +370,27 @@ def _object(table: dict) -> SceneObject:
     for pname, (pkind, required) in schema.items():
         if pname in table:
             obj.params[pname] = _value(pname, pkind, table[pname])
-        elif required:
-            raise _Bad(pname, f"missing (a {kind} needs {', '.join(schema)})")
+        elif required or kind == "mesh":
+            hint = " (or file = \"…\")" if kind == "mesh" else ""
+            raise _Bad(pname, f"missing (a {kind} needs {', '.join(schema)}{hint})")
+    _object_common(obj, table)
+    return obj
+
+
+def _mesh_file_object(table: dict) -> SceneObject:
+    """``type = "mesh", file = "…"`` (relative paths are resolved against the scene file's
+    folder when the scene is built)."""
+    extra = sorted(set(table) - {"file"} - set(OBJECT_KEYS))
+    if extra:
+        raise _Bad(extra[0], "a mesh from a file takes no inline vertices or faces" if extra[0]
+                   in ("vertices", "faces") else "unknown key for a mesh file; expected file, "
+                   + ", ".join(OBJECT_KEYS[1:]))
+    obj = SceneObject(type="mesh", params={"file": _value("file", STR, table["file"])})
+    _object_common(obj, table)
+    return obj
+
+
+def _object_common(obj: SceneObject, table: dict) -> None:
     if "name" in table:
         obj.name = _value("name", STR, table["name"])
     if "color" in table:
@@ -387,7 +403,6 @@ def _object(table: dict) -> SceneObject:
         _check_finish(obj.finish)
     if "transform" in table:
         obj.transform = _transform(table["transform"])
-    return obj
 
 
 def _check_finish(f: Finish) -> None:
@@ -429,8 +444,19 @@ def _transform(value) -> list:
     return steps
 
 
-def _add(scene, obj: SceneObject) -> int:
+def mesh_file_path(obj: SceneObject, scene_path: str | None) -> Path:
+    """Where a ``file = "…"`` mesh lives: relative to the scene file's folder."""
+    p = Path(obj.params["file"])
+    if not p.is_absolute() and scene_path:
+        p = Path(scene_path).parent / p
+    return p
+
+
+def _add(scene, obj: SceneObject, scene_path: str | None = None) -> int:
     transform = obj.matrix()
+    if obj.type == "mesh" and "file" in obj.params:
+        return scene.add_mesh_file(mesh_file_path(obj, scene_path), transform=transform,
+                                   name=obj.name)
     return getattr(scene, f"add_{obj.type}")(**obj.params, transform=transform, name=obj.name)
 
 
@@ -461,7 +487,7 @@ def dumps_scene(desc: SceneDescription) -> str:
         out += ["[[object]]", f"type = {_toml(obj.type)}"]
         if obj.name is not None:
             out.append(f"name = {_toml(obj.name)}")
-        for pname in OBJECT_PARAMS[obj.type]:
+        for pname in (*OBJECT_PARAMS[obj.type], "file"):
             if pname in obj.params:
                 out.append(f"{pname} = {_toml(obj.params[pname])}")
         if obj.color != SceneObject.__dataclass_fields__["color"].default:

@@ -1,0 +1,113 @@
+"""``python -m benchmarks.mesh [--quick]``: meshes through the BVH (issue 7), peers in one run.
+
+``trimesh.creation.icosphere(subdivisions=6)`` (81,920 triangles) and ``(8)`` (1,310,720):
+1024×1024 pinhole rays from (0, 0, −3) toward the origin, 60° field of view, row-major (the
+order a user's image gives); medians of 5. Build: ``pyrt.bvh.build`` alone and the whole first
+query (packing and BVH). Closest hit: ``cast_rays(surface=False)`` (t and ids) and every output,
+against Open3D's ``RaycastingScene.cast_rays`` (open3d-cpu, the ``bench`` extra; it needs
+Debian's libusb-1.0-0) and embreex / Mitsuba 3 where installed (skipped with a note otherwise).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+import pyrt
+from pyrt import bvh
+
+
+def pinhole(n: int = 1024, fov_deg: float = 60.0):
+    half = np.tan(np.radians(fov_deg) / 2)
+    jj, ii = np.mgrid[0:n, 0:n]
+    x = ((ii + 0.5) / n - 0.5) * 2 * half
+    y = (0.5 - (jj + 0.5) / n) * 2 * half
+    d = np.stack([x, y, np.ones_like(x)], -1).reshape(-1, 3)
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    return np.array([0.0, 0.0, -3.0], np.float32), d.astype(np.float32)
+
+
+def median_seconds(fn, repeat: int) -> float:
+    fn()
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def open3d_rate(v, f, o, d, repeat):
+    try:
+        import open3d as o3d
+    except Exception as exc:  # noqa: BLE001 - a missing peer is a note, never a failure
+        return None, f"open3d unavailable ({type(exc).__name__}: {exc})"
+    scene = o3d.t.geometry.RaycastingScene()
+    scene.add_triangles(o3d.core.Tensor(v.astype(np.float32)),
+                        o3d.core.Tensor(f.astype(np.uint32)))
+    rays = o3d.core.Tensor(np.ascontiguousarray(
+        np.concatenate([np.broadcast_to(o, d.shape), d], axis=1)))
+    s = median_seconds(lambda: scene.cast_rays(rays), repeat)
+    return len(d) / s / 1e6, ""
+
+
+def embreex_rate(v, f, o, d, repeat):
+    try:
+        from embreex import rtcore_scene
+        from embreex.mesh_construction import TriangleMesh
+    except Exception as exc:  # noqa: BLE001
+        return None, f"embreex unavailable ({type(exc).__name__})"
+    scene = rtcore_scene.EmbreeScene()
+    TriangleMesh(scene, v.astype(np.float32), f.astype(np.int32))
+    origins = np.ascontiguousarray(np.broadcast_to(o, d.shape))
+    s = median_seconds(lambda: scene.run(origins, d), repeat)
+    return len(d) / s / 1e6, ""
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="sub 6 only, 3 repeats")
+    args = ap.parse_args(argv)
+    try:
+        import trimesh
+    except ImportError:
+        print("trimesh missing (the mesh extra): no mesh benchmark")
+        return
+    repeat = 3 if args.quick else 5
+    o, d = pinhole()
+    for sub in ((6,) if args.quick else (6, 8)):
+        mesh = trimesh.creation.icosphere(subdivisions=sub)
+        v, f = np.asarray(mesh.vertices), np.asarray(mesh.faces)
+        t_build = median_seconds(lambda v=v, f=f: bvh.build(v[f]), 3)
+        scene = pyrt.Scene()
+        scene.add_mesh(v, f)
+        t0 = time.perf_counter()
+        scene.cast_rays(origins=o, directions=d[:64], surface=False)
+        t_first = time.perf_counter() - t0
+        ids = len(d) / median_seconds(
+            lambda s=scene: s.cast_rays(origins=o, directions=d, surface=False), repeat) / 1e6
+        full = len(d) / median_seconds(
+            lambda s=scene: s.cast_rays(origins=o, directions=d), repeat) / 1e6
+        st = scene.stats()
+        print(f"icosphere sub {sub}: {len(f):,} triangles, {st['bvh_nodes']:,} BVH nodes "
+              f"({st['bvh_bytes'] / 2**20:.1f} MiB); build {t_build:.3f} s (first query, "
+              f"packing included, {t_first:.2f} s)")
+        print(f"  pyrt closest hit: t and ids {ids:.1f} Mrays/s, every output {full:.1f}")
+        for label, fn in (("open3d RaycastingScene", open3d_rate), ("embreex", embreex_rate)):
+            rate, note = fn(v, f, o, d, repeat)
+            if rate is None:
+                print(f"  {label}: skipped, {note}")
+            else:
+                print(f"  {label}: {rate:.1f} Mrays/s (pyrt t and ids {ids / rate:.2f}x, every "
+                      f"output {full / rate:.2f}x)")
+        print("  mitsuba 3: not run here (needs Debian's libllvm19; ../shared/reference/peers.md "
+              "has its figures: 38.3 / 24.4 Mrays/s for sub 6 / 8)")
+    print("10^5 random spheres: not yet (the top-level BVH over objects is not built; objects "
+          "are looped over with a bounding-sphere cull)")
+
+
+if __name__ == "__main__":
+    main()
