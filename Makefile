@@ -29,13 +29,15 @@ bench: $(STAMP_TEST)
 	    echo "Open3D needs libusb: 'sudo apt-get install libusb-1.0-0' (its benchmark rows are skipped without it)"; \
 	  fi; \
 	fi
-	$(PY) -m pip install -q -e '.[test,bench]'
+	$(PY) -m pip install -q -e '.[test,bench,mesh]'
 	$(PY) -m benchmarks.transform
 	$(PY) -m benchmarks.intersect
 	$(PY) -m benchmarks.torus
 	$(PY) -m benchmarks.accuracy
 	$(PY) -m benchmarks.torus_accuracy
 	$(PY) -m benchmarks.render
+	$(PY) -m benchmarks.mesh
+	$(PY) -m benchmarks.objects
 
 venv: $(PY)
 

@@ -105,8 +105,7 @@ def main(argv=None) -> None:
                       f"output {full / rate:.2f}x)")
         print("  mitsuba 3: not run here (needs Debian's libllvm19; ../shared/reference/peers.md "
               "has its figures: 38.3 / 24.4 Mrays/s for sub 6 / 8)")
-    print("10^5 random spheres: not yet (the top-level BVH over objects is not built; objects "
-          "are looped over with a bounding-sphere cull)")
+    print("many objects: python -m benchmarks.objects")
 
 
 if __name__ == "__main__":

@@ -1,4 +1,5 @@
-/* scene.cl: every object of a scene intersected in one launch (a BVH comes later).
+/* scene.cl: every object of a scene intersected in one launch (meshes through their BVHs,
+ * large scenes through a top-level BVH over the objects).
  *
  * Four epilogs share each primitive's one crossing routine: closest hit, any hit, count of
  * crossings, and the list of crossings. A crossing counts when t_min < t < t_max (open
@@ -22,6 +23,9 @@
  *   bvh_box, bvh_node every mesh's BVH (triangle.cl); obj_i[4k + 2] is mesh k's first face
  *                     and obj_i[4k + 3] its root node
  *   tri_face          (F) int: face f's index within its mesh (the primitive id)
+ *   top               int: the top-level BVH root (−1: none, objects are looped over in
+ *                     order), the count and ids of the unbounded objects, then the object ids
+ *                     the top-level leaves point at (pack.py)
  * Object k is geometry id k. A ray with a NaN or Inf component or a zero direction misses
  * everything.
  */
@@ -61,7 +65,7 @@
     __global const real *t_max_buf, const uint tmax_stride,                                  \
     __global const int *obj_i, __global const wide *obj_r, const int n_obj,                  \
     __global const real *tri_r, __global const real *bvh_box, __global const int *bvh_node,  \
-    __global const int *tri_face, const ulong n_rays
+    __global const int *tri_face, __global const int *top, const ulong n_rays
 
 /* Ray index of lane l of work-item w, clamped to the last ray so that padding lanes read valid
  * memory (their results are never stored). */
@@ -341,7 +345,10 @@ PYRT_FN void pyrt_take(pyrt_best *b, maskv better, realv t, realv tl, int k, int
 PYRT_FN void pyrt_offer(pyrt_best *b, realv t, realv tl, int k, int type, idxv part,
                         vec2 bary, realv t_min, pyrt_local_ray lr)
 {
-    pyrt_take(b, t > t_min && t < b->t, t, tl, k, type, part, bary, lr);
+    /* objects may be visited out of id order (a top-level BVH): an exact tie goes to the
+     * lower geometry id, as in a loop over the objects in order */
+    pyrt_take(b, t > t_min && (t < b->t || (t == b->t && (idxv)k < b->k)), t, tl, k, type,
+              part, bary, lr);
 }
 
 /* A mesh face f (global index) of object k: nearer wins, and on an exact tie with another face
@@ -350,7 +357,7 @@ PYRT_FN void pyrt_offer(pyrt_best *b, realv t, realv tl, int k, int type, idxv p
 PYRT_FN void pyrt_offer_face(pyrt_best *b, realv t, int k, int f, vec2 bary, realv t_min,
                              pyrt_local_ray lr, __global const int *tri_face)
 {
-    maskv better = t > t_min && t < b->t;
+    maskv better = t > t_min && (t < b->t || (t == b->t && (idxv)k < b->k));
     maskv tie = t > t_min && t == b->t && b->k == (idxv)k;
     if (pyrt_any(tie)) {
         idxv held = pyrt_gather_int(tri_face, tie ? b->part : (idxv)0);
@@ -364,13 +371,76 @@ PYRT_FN void pyrt_offer_face(pyrt_best *b, realv t, int k, int f, vec2 bary, rea
  * normal (n, 3) real, world space, unit, outward (not flipped toward the ray), 0 on a miss;
  * front (n) uchar, 1 where dot(d, normal) < 0. Built with -D PYRT_WITH_SURFACE=0 (cast_rays(
  * surface=False)) only t, geom and prim are written (the others may be 1-element dummies). */
+/* Object k's crossings offered to the closest-hit search. */
+PYRT_FN void pyrt_closest_object(pyrt_best *best, int k, pyrt_ray r, wvec3 ow, wvec3 dw,
+                                 maskv valid, pyrt_bound_ray bound, __global const int *obj_i,
+                                 __global const wide *obj_r, __global const real *tri_r,
+                                 __global const real *bvh_box, __global const int *bvh_node,
+                                 __global const int *tri_face)
+{
+    int type = obj_i[4 * k], flags = obj_i[4 * k + 1];
+    __global const wide *rec = pyrt_record(obj_r, k);
+    if (!pyrt_may_hit_bound(rec, r, bound, best->t, valid))
+        return;
+    pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags);
+    if (type == PYRT_MESH) {
+        vec3 inv = pyrt_slab_inverse(lr.d);
+        PYRT_BVH_WALK(lr.o, inv, obj_i[4 * k + 3], valid, r.t_min, best->t, false, {
+            for (int f = pyrt_f0; f < pyrt_f1; f++) {
+                __global const real *v = tri_r + (size_t)f * 9;
+                realv u, vv;
+                realv t = triangle_intersect(lr.o, lr.d, v3_uniform(v), v3_uniform(v + 3),
+                                             v3_uniform(v + 6), &u, &vv);
+                pyrt_offer_face(best, t, k, f, v2(u, vv), r.t_min, lr, tri_face);
+            }
+        })
+        return;
+    }
+    vec2 none = v2((realv)R(0.0), (realv)R(0.0));
+    pyrt_crossings c;
+    pyrt_analytic_crossings(type, lr, rec + PYRT_PRM, flags, &c);
+    int slots = pyrt_slots(type);
+    pyrt_offer(best, pyrt_world_t(lr, c.t0), c.t0, k, type, c.p0, none, r.t_min, lr);
+    if (slots > 1)
+        pyrt_offer(best, pyrt_world_t(lr, c.t1), c.t1, k, type, c.p1, none, r.t_min, lr);
+    if (slots > 2) {
+        pyrt_offer(best, pyrt_world_t(lr, c.t2), c.t2, k, type, c.p2, none, r.t_min, lr);
+        pyrt_offer(best, pyrt_world_t(lr, c.t3), c.t3, k, type, c.p3, none, r.t_min, lr);
+    }
+}
+
+/* Every object k that work-item lanes `ACTIVE` of ray R may meet before T_HI runs BODY: all
+ * objects in id order, or with a top-level BVH (top[0] ≥ 0, pack.py) the unbounded ones
+ * (top[2 .. 2 + top[1])) and then the leaves of a walk over the objects' world boxes, whose
+ * object ids sit in `top` too. STOP ends the visit early. */
+#define PYRT_FOR_OBJECTS(K, R_, ACTIVE, T_HI, STOP, ...)                                   \
+    if (top[0] < 0) {                                                                       \
+        for (int K = 0; K < n_obj; K++) {                                                   \
+            if (STOP)                                                                       \
+                break;                                                                      \
+            __VA_ARGS__                                                                     \
+        }                                                                                   \
+    } else {                                                                                \
+        for (int pyrt_j = 0; pyrt_j < top[1]; pyrt_j++) {                                   \
+            int K = top[2 + pyrt_j];                                                        \
+            __VA_ARGS__                                                                     \
+        }                                                                                   \
+        vec3 pyrt_top_inv = pyrt_slab_inverse((R_).d);                                      \
+        PYRT_BVH_WALK((R_).o, pyrt_top_inv, top[0], (ACTIVE), (R_).t_min, (T_HI), (STOP), {   \
+            for (int pyrt_j = pyrt_f0; pyrt_j < pyrt_f1; pyrt_j++) {                        \
+                int K = top[pyrt_j];                                                        \
+                __VA_ARGS__                                                                 \
+            }                                                                               \
+        })                                                                                  \
+    }
+
 /* The closest hit of work-item w's lanes (ray r; ow, dw: the same ray in `wide`, possibly
  * more exact than r) and its outputs; shared by scene_closest_hit and scene_camera_hit. */
 PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, __global const int *obj_i,
                           __global const wide *obj_r, const int n_obj,
                           __global const real *tri_r, __global const real *bvh_box,
                           __global const int *bvh_node, __global const int *tri_face,
-                          const ulong n_rays, __global real *t_out,
+                          __global const int *top, const ulong n_rays, __global real *t_out,
                           __global int *geom_out, __global int *prim_out,
                           __global uchar *hit_out, __global real *uv_out,
                           __global real *normal_out, __global uchar *front_out)
@@ -384,36 +454,10 @@ PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, __global con
     vec2 none = best.bary;
     maskv valid = pyrt_ray_valid(r);
     pyrt_bound_ray bound = pyrt_bound_prep(r);
-    for (int k = 0; k < n_obj; k++) {
-        int type = obj_i[4 * k], flags = obj_i[4 * k + 1];
-        __global const wide *rec = pyrt_record(obj_r, k);
-        if (!pyrt_may_hit_bound(rec, r, bound, best.t, valid))
-            continue;
-        pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags);
-        if (type == PYRT_MESH) {
-            vec3 inv = pyrt_slab_inverse(lr.d);
-            PYRT_BVH_WALK(lr.o, inv, obj_i[4 * k + 3], valid, r.t_min, best.t, false, {
-                for (int f = pyrt_f0; f < pyrt_f1; f++) {
-                    __global const real *v = tri_r + (size_t)f * 9;
-                    realv u, vv;
-                    realv t = triangle_intersect(lr.o, lr.d, v3_uniform(v), v3_uniform(v + 3),
-                                                 v3_uniform(v + 6), &u, &vv);
-                    pyrt_offer_face(&best, t, k, f, v2(u, vv), r.t_min, lr, tri_face);
-                }
-            })
-            continue;
-        }
-        pyrt_crossings c;
-        pyrt_analytic_crossings(type, lr, rec + PYRT_PRM, flags, &c);
-        int slots = pyrt_slots(type);
-        pyrt_offer(&best, pyrt_world_t(lr, c.t0), c.t0, k, type, c.p0, none, r.t_min, lr);
-        if (slots > 1)
-            pyrt_offer(&best, pyrt_world_t(lr, c.t1), c.t1, k, type, c.p1, none, r.t_min, lr);
-        if (slots > 2) {
-            pyrt_offer(&best, pyrt_world_t(lr, c.t2), c.t2, k, type, c.p2, none, r.t_min, lr);
-            pyrt_offer(&best, pyrt_world_t(lr, c.t3), c.t3, k, type, c.p3, none, r.t_min, lr);
-        }
-    }
+    PYRT_FOR_OBJECTS(k, r, valid, best.t, false, {
+        pyrt_closest_object(&best, k, r, ow, dw, valid, bound, obj_i, obj_r, tri_r, bvh_box,
+                            bvh_node, tri_face);
+    })
     maskv hit = best.k >= 0 && pyrt_ray_valid(r);
     /* lanes that missed take a lane that hit's object, so that the surface stage sees one
      * object whenever all hits are on one */
@@ -470,7 +514,7 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
     size_t w = get_global_id(0);
     pyrt_ray r = PYRT_LOAD_RAYS(w);
     pyrt_closest(w, r, w3_of(r.o), w3_of(r.d), obj_i, obj_r, n_obj, tri_r, bvh_box, bvh_node,
-                 tri_face, n_rays, t_out, geom_out, prim_out, hit_out, uv_out, normal_out,
+                 tri_face, top, n_rays, t_out, geom_out, prim_out, hit_out, uv_out, normal_out,
                  front_out);
 }
 
@@ -516,7 +560,8 @@ __kernel void scene_camera_hit(PYRT_SCENE_ARGS, __global const wide *frame,
     dw = w3_scale(dw, (wide)1.0 / pyrt_sqrt_w(w3_dot(dw, dw)));
     r.o = v3_of(ow);
     r.d = v3_of(dw);
-    pyrt_closest(w, r, ow, dw, obj_i, obj_r, n_obj, tri_r, bvh_box, bvh_node, tri_face, n_rays,
+    pyrt_closest(w, r, ow, dw, obj_i, obj_r, n_obj, tri_r, bvh_box, bvh_node, tri_face, top,
+                 n_rays,
                  t_out, geom_out, prim_out, hit_out, uv_out, normal_out, front_out);
     PYRT_STORE_LANES(w, {
         rays_out[6 * i] = PYRT_AT(r.o.x);
@@ -546,9 +591,44 @@ PYRT_FN idxv pyrt_in_window(realv t, realv t_min, realv t_max)
 
 /* The crossings of every object in each lane's window, counted; with stop, the loop ends
  * once every lane has one (any hit). */
+/* The crossings of object k in each lane's window (with `stop`, lanes of `active` only). */
+PYRT_FN idxv pyrt_tally_object(int k, pyrt_ray r, wvec3 ow, wvec3 dw, maskv active,
+                               pyrt_bound_ray bound, __global const int *obj_i,
+                               __global const wide *obj_r, __global const real *tri_r,
+                               __global const real *bvh_box, __global const int *bvh_node,
+                               bool stop)
+{
+    int type = obj_i[4 * k], flags = obj_i[4 * k + 1];
+    __global const wide *rec = pyrt_record(obj_r, k);
+    idxv count = (idxv)0;
+    if (!pyrt_may_hit_bound(rec, r, bound, r.t_max, active))
+        return count;
+    pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags);
+    if (type == PYRT_MESH) {
+        vec3 inv = pyrt_slab_inverse(lr.d);
+        PYRT_BVH_WALK(lr.o, inv, obj_i[4 * k + 3], active, r.t_min, r.t_max,
+                      stop && !pyrt_any(active && count == 0), {
+            for (int f = pyrt_f0; f < pyrt_f1; f++) {
+                __global const real *v = tri_r + (size_t)f * 9;
+                realv u, vv;
+                realv t = triangle_intersect(lr.o, lr.d, v3_uniform(v), v3_uniform(v + 3),
+                                             v3_uniform(v + 6), &u, &vv);
+                count += pyrt_in_window(t, r.t_min, r.t_max);
+            }
+        })
+        return count;
+    }
+    pyrt_crossings c;
+    pyrt_analytic_crossings(type, lr, rec + PYRT_PRM, flags, &c);
+    return pyrt_in_window(pyrt_world_t(lr, c.t0), r.t_min, r.t_max) +
+           pyrt_in_window(pyrt_world_t(lr, c.t1), r.t_min, r.t_max) +
+           pyrt_in_window(pyrt_world_t(lr, c.t2), r.t_min, r.t_max) +
+           pyrt_in_window(pyrt_world_t(lr, c.t3), r.t_min, r.t_max);
+}
+
 PYRT_FN idxv pyrt_tally(pyrt_ray r, __global const int *obj_i, __global const wide *obj_r,
                         int n_obj, __global const real *tri_r, __global const real *bvh_box,
-                        __global const int *bvh_node, bool stop)
+                        __global const int *bvh_node, __global const int *top, bool stop)
 {
     wvec3 ow = w3_of(r.o), dw = w3_of(r.d);
     idxv count = (idxv)0;
@@ -556,36 +636,11 @@ PYRT_FN idxv pyrt_tally(pyrt_ray r, __global const int *obj_i, __global const wi
      * shadow rays for lights behind the surface) */
     maskv valid = pyrt_ray_valid(r) && r.t_max > r.t_min;
     pyrt_bound_ray bound = pyrt_bound_prep(r);
-    for (int k = 0; k < n_obj; k++) {
-        if (stop && !pyrt_any(valid && count == 0))
-            break;
-        int type = obj_i[4 * k], flags = obj_i[4 * k + 1];
-        __global const wide *rec = pyrt_record(obj_r, k);
-        if (!pyrt_may_hit_bound(rec, r, bound, r.t_max, stop ? valid && count == 0 : valid))
-            continue;
-        pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags);
-        if (type == PYRT_MESH) {
-            vec3 inv = pyrt_slab_inverse(lr.d);
-            maskv active = stop ? valid && count == 0 : valid;
-            PYRT_BVH_WALK(lr.o, inv, obj_i[4 * k + 3], active, r.t_min, r.t_max,
-                          stop && !pyrt_any(valid && count == 0), {
-                for (int f = pyrt_f0; f < pyrt_f1; f++) {
-                    __global const real *v = tri_r + (size_t)f * 9;
-                    realv u, vv;
-                    realv t = triangle_intersect(lr.o, lr.d, v3_uniform(v), v3_uniform(v + 3),
-                                                 v3_uniform(v + 6), &u, &vv);
-                    count += pyrt_in_window(t, r.t_min, r.t_max);
-                }
-            })
-            continue;
-        }
-        pyrt_crossings c;
-        pyrt_analytic_crossings(type, lr, rec + PYRT_PRM, flags, &c);
-        count += pyrt_in_window(pyrt_world_t(lr, c.t0), r.t_min, r.t_max) +
-                 pyrt_in_window(pyrt_world_t(lr, c.t1), r.t_min, r.t_max) +
-                 pyrt_in_window(pyrt_world_t(lr, c.t2), r.t_min, r.t_max) +
-                 pyrt_in_window(pyrt_world_t(lr, c.t3), r.t_min, r.t_max);
-    }
+    PYRT_FOR_OBJECTS(k, r, stop ? valid && count == 0 : valid, r.t_max,
+                     stop && !pyrt_any(valid && count == 0), {
+        count += pyrt_tally_object(k, r, ow, dw, stop ? valid && count == 0 : valid, bound,
+                                   obj_i, obj_r, tri_r, bvh_box, bvh_node, stop);
+    })
     return valid ? count : (idxv)0;
 }
 
@@ -594,7 +649,7 @@ __kernel void scene_any_hit(PYRT_SCENE_ARGS, __global uchar *occluded_out)
 {
     size_t w = get_global_id(0);
     idxv count = pyrt_tally(PYRT_LOAD_RAYS(w), obj_i, obj_r, n_obj, tri_r, bvh_box, bvh_node,
-                             true);
+                             top, true);
     PYRT_STORE_LANES(w, { occluded_out[i] = PYRT_AT(count) > 0 ? 1 : 0; },
                      { pyrt_store_uchar_block(count > 0 ? (idxv)1 : (idxv)0, occluded_out + i0); })
 }
@@ -604,7 +659,7 @@ __kernel void scene_count(PYRT_SCENE_ARGS, __global int *count_out)
 {
     size_t w = get_global_id(0);
     idxv count = pyrt_tally(PYRT_LOAD_RAYS(w), obj_i, obj_r, n_obj, tri_r, bvh_box, bvh_node,
-                             false);
+                             top, false);
     PYRT_STORE_LANES(w, { count_out[i] = (int)PYRT_AT(count); },
                      { pyrt_store_int_block(count, count_out + i0); })
 }

@@ -64,10 +64,17 @@ def _highest_bit(x: np.ndarray) -> np.ndarray:
 def build(triangles: np.ndarray) -> BVH:
     """The BVH of ``triangles`` (F, 3, 3) float (F ≥ 1); boxes in float64."""
     tri = np.asarray(triangles)
-    n = len(tri)
     # elementwise over the 3 vertices: a reduction over the middle axis is 10x slower
     tri_lo = np.minimum(np.minimum(tri[:, 0], tri[:, 1]), tri[:, 2]).astype(np.float64)
     tri_hi = np.maximum(np.maximum(tri[:, 0], tri[:, 1]), tri[:, 2]).astype(np.float64)
+    return build_boxes(tri_lo, tri_hi)
+
+
+def build_boxes(lo: np.ndarray, hi: np.ndarray, leaf_size: int = LEAF_SIZE) -> BVH:
+    """The BVH of items with boxes ``lo``, ``hi`` (F, 3) float64 (F ≥ 1), sorted by the Morton
+    codes of the box centres."""
+    tri_lo, tri_hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)
+    n = len(tri_lo)
     codes = morton_codes((tri_lo + tri_hi) * 0.5)
     order = np.argsort(codes, kind="stable")
     codes = codes[order]
@@ -80,7 +87,7 @@ def build(triangles: np.ndarray) -> BVH:
     inner_levels = []
     while True:
         size = level_stop - level_start
-        inner = size > LEAF_SIZE
+        inner = size > leaf_size
         if not inner.any():
             break
         s, e, ids = level_start[inner], level_stop[inner], level_id[inner]

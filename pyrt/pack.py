@@ -18,6 +18,10 @@ TYPE_IDS = {"sphere": 0, "plane": 1, "box": 2, "cylinder": 3, "cone": 4, "disc":
             "torus": 7}
 FLAG_TRANSFORM, FLAG_OPEN = 1, 2
 OBJ_REALS, PRM, BOUND = 28, 15, 24
+# a top-level BVH over the objects from this many bounded ones on (below, the kernels loop
+# over the objects, each culled by its bounding sphere: measured faster here for random rays
+# up to a few hundred objects, benchmarks/objects.py)
+TOP_LEVEL_MIN = 256
 # POV-Ray turns a cone with |rB − rC| < 1e-10 into a cylinder (Compute_Cone_Data)
 CONE_AS_CYLINDER = 1e-10
 _IDENTITY = np.eye(4)[:3].reshape(12)
@@ -32,11 +36,12 @@ class PackedScene:
     bvh_box: np.ndarray   # (N, 6) real: every mesh's BVH nodes, lo xyz, hi xyz
     bvh_node: np.ndarray  # (N, 2) int32: children (a, b > 0) or leaf (first face, −count)
     tri_face: np.ndarray  # (F,) int32: each face's index within its mesh
+    top: np.ndarray       # int32: top-level root (−1: none), unbounded count and ids, leaf ids
 
     @property
     def nbytes(self) -> int:
         return sum(a.nbytes for a in (self.obj_i, self.obj_r, self.tri_r, self.bvh_box,
-                                      self.bvh_node, self.tri_face))
+                                      self.bvh_node, self.tri_face, self.top))
 
 
 def _record(obj: Geometry) -> tuple[int, np.ndarray, list[float], bool]:
@@ -138,17 +143,43 @@ def _mesh_bvh(tri: np.ndarray, dtype) -> tuple[np.ndarray, np.ndarray, np.ndarra
     if tree.depth > bvh_build.MAX_DEPTH:
         raise ValueError(f"the mesh's BVH is {tree.depth} levels deep (the kernels' stack holds "
                          f"{bvh_build.MAX_DEPTH}): the mesh is too degenerate")
-    eps = float(np.finfo(dtype).eps)
-    box = tree.box.copy()
-    pad = 8 * eps * (np.abs(box[:, :3]) + np.abs(box[:, 3:]) + (box[:, 3:] - box[:, :3]))
-    box[:, :3] -= pad
-    box[:, 3:] += pad
-    lo = box[:, :3].astype(dtype)
-    hi = box[:, 3:].astype(dtype)
-    lo = np.where(lo > box[:, :3], np.nextafter(lo, dtype(-np.inf)), lo)
-    hi = np.where(hi < box[:, 3:], np.nextafter(hi, dtype(np.inf)), hi)
+    box = _widen(tree.box[:, :3], tree.box[:, 3:], dtype)
     faces = rounded.reshape(-1, 9)[tree.order]
-    return faces, tree.order.astype(np.int32), np.concatenate([lo, hi], axis=1), tree.node
+    return faces, tree.order.astype(np.int32), box, tree.node
+
+
+def _widen(lo: np.ndarray, hi: np.ndarray, dtype) -> np.ndarray:
+    """Boxes (N, 6) in ``dtype`` that hold the float64 boxes lo, hi, widened by a few ulps."""
+    dtype = np.dtype(dtype).type
+    eps = float(np.finfo(dtype).eps)
+    pad = 8 * eps * (np.abs(lo) + np.abs(hi) + (hi - lo))
+    lo64, hi64 = lo - pad, hi + pad
+    lo_r, hi_r = lo64.astype(dtype), hi64.astype(dtype)
+    lo_r = np.where(lo_r > lo64, np.nextafter(lo_r, dtype(-np.inf)), lo_r)
+    hi_r = np.where(hi_r < hi64, np.nextafter(hi_r, dtype(np.inf)), hi_r)
+    return np.concatenate([lo_r, hi_r], axis=1)
+
+
+def _top_level(obj_r: np.ndarray, n_node: int, dtype):
+    """The ``top`` array and, for scenes of TOP_LEVEL_MIN bounded objects or more, the nodes
+    of a BVH over the objects' world bounding spheres (appended after the meshes' nodes)."""
+    rho = obj_r[:, BOUND + 3]
+    bounded = np.flatnonzero(rho >= 0)
+    free = np.flatnonzero(rho < 0)
+    if len(bounded) < TOP_LEVEL_MIN:
+        return np.array([-1, 0]), None, None
+    c = obj_r[bounded, BOUND:BOUND + 3].astype(np.float64)
+    r = rho[bounded].astype(np.float64)[:, None]
+    tree = bvh_build.build_boxes(c - r, c + r, leaf_size=2)
+    if tree.depth > bvh_build.MAX_DEPTH:
+        return np.array([-1, 0]), None, None
+    first = 2 + len(free)
+    node = tree.node.astype(np.int64)
+    inner = node[:, 1] > 0
+    node[inner] += n_node
+    node[~inner, 0] += first
+    top = np.concatenate([[n_node, len(free)], free, bounded[tree.order]])
+    return top, _widen(tree.box[:, :3], tree.box[:, 3:], dtype), node.astype(np.int32)
 
 
 def pack(objects: tuple[Geometry, ...], dtype, record_dtype) -> PackedScene:
@@ -191,6 +222,11 @@ def pack(objects: tuple[Geometry, ...], dtype, record_dtype) -> PackedScene:
         obj_i[k] = [type_id, flags, 0, 0]
         obj_r[k, 12:15] = ref
         obj_r[k, PRM:PRM + len(prm)] = prm
+    top, top_box, top_node = _top_level(obj_r[:m], n_node, dtype)
+    if top_node is not None:
+        boxes.append(top_box)
+        nodes.append(top_node)
+        n_node += len(top_node)
     tri_r = (np.concatenate([t.astype(dtype, copy=False) for t in triangles]) if n_tri
              else np.zeros((1, 9)))
     tri_face = np.concatenate(faces_of) if n_tri else np.zeros(1, np.int32)
@@ -200,4 +236,5 @@ def pack(objects: tuple[Geometry, ...], dtype, record_dtype) -> PackedScene:
                        np.ascontiguousarray(tri_r, dtype=dtype),
                        np.ascontiguousarray(bvh_box, dtype=dtype),
                        np.ascontiguousarray(bvh_node, dtype=np.int32),
-                       np.ascontiguousarray(tri_face, dtype=np.int32))
+                       np.ascontiguousarray(tri_face, dtype=np.int32),
+                       np.ascontiguousarray(top, dtype=np.int32))

@@ -69,7 +69,8 @@ class _Launch:
         self.scene_bufs = [buffers.input_buffer(self.cd, a) for a in
                            (packed.obj_i, packed.obj_r)]
         self.mesh_bufs = [buffers.input_buffer(self.cd, a) for a in
-                          (packed.tri_r, packed.bvh_box, packed.bvh_node, packed.tri_face)]
+                          (packed.tri_r, packed.bvh_box, packed.bvh_node, packed.tri_face,
+                           packed.top)]
 
     def program(self, n_lanes: int, surface: bool = True):
         key = (n_lanes, surface)

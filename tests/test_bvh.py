@@ -155,3 +155,56 @@ def test_empty_and_tiny_meshes():
     np.testing.assert_array_equal(h.geometry_ids, [1, -1])
     stats = scene.stats()
     assert stats["triangles"] == 1 and stats["bvh_nodes"] == 2 and stats["bvh_bytes"] > 0
+
+
+def many_objects(rng, n=120):
+    """Spheres, boxes, tori, cylinders, a mesh and two planes: a scene big enough for the
+    top-level BVH, with transformed objects and two exact duplicates (ties)."""
+    scene = pyrt.Scene()
+    scene.add_plane([0, 1, 0], -30)
+    for k in range(n):
+        c = rng.uniform(-20, 20, 3)
+        kind = k % 4
+        m = pyrt.math.povray_transform([{"rotate": list(rng.uniform(-90, 90, 3))},
+                                        {"translate": list(c)}])
+        if kind == 0:
+            scene.add_sphere(c, rng.uniform(0.3, 2))
+        elif kind == 1:
+            scene.add_box([-1, -0.5, -0.3], [1, 0.5, 0.3], transform=m)
+        elif kind == 2:
+            scene.add_torus(1.0, 0.3, transform=m)
+        else:
+            scene.add_cylinder([0, -1, 0], [0, 1, 0], 0.4, transform=m)
+    scene.add_sphere([5, 5, 5], 1.5)
+    scene.add_sphere([5, 5, 5], 1.5)  # the same sphere again: exact ties, lower id wins
+    v, f = icosphere(1)
+    scene.add_mesh(v * 2, f, transform=pyrt.math.translate([-5, 3, 0]))
+    scene.add_plane([0, 0, 1], 60)
+    return scene
+
+
+def test_top_level_bvh_gives_the_same_hits_as_the_loop(dtype, rng, monkeypatch):
+    from pyrt import pack
+
+    monkeypatch.setattr(pack, "TOP_LEVEL_MIN", 16)
+    scene = many_objects(rng)
+    packed = pack.pack(scene.objects, np.dtype(dtype), np.dtype(np.float64))
+    assert packed.top[0] >= 0 and packed.top[1] == 2  # a top level; the two planes apart
+    o = rng.normal(size=(20000, 3)) * 30
+    d = rng.normal(size=(20000, 3))
+    d[:200] = [5, 5, 5] - o[:200]  # at the duplicated sphere
+    got = scene.cast_rays(origins=o, directions=d, dtype=dtype)
+    occ = scene.test_occlusions(origins=o, directions=d, tmax=20.0, dtype=dtype)
+    cnt = scene.count_intersections(origins=o, directions=d, dtype=dtype)
+    monkeypatch.setattr(pack, "TOP_LEVEL_MIN", 10**9)  # the plain loop over the objects
+    loop = many_objects(np.random.default_rng(20261213))
+    ref_hits = loop.cast_rays(origins=o, directions=d, dtype=dtype)
+    for key in ("t_hit", "geometry_ids", "primitive_ids", "primitive_normals"):
+        np.testing.assert_array_equal(got[key], ref_hits[key], err_msg=key)
+    np.testing.assert_array_equal(occ, loop.test_occlusions(origins=o, directions=d, tmax=20.0,
+                                                            dtype=dtype))
+    np.testing.assert_array_equal(cnt, loop.count_intersections(origins=o, directions=d,
+                                                                dtype=dtype))
+    dup = len(loop) - 4
+    assert (got.geometry_ids[:200] == dup).sum() > 50
+    assert not np.any(got.geometry_ids == dup + 1)  # the first of the two, never the second
