@@ -11,13 +11,13 @@ Debian's libusb-1.0-0) and embreex / Mitsuba 3 where installed (skipped with a n
 from __future__ import annotations
 
 import argparse
-import statistics
 import time
 
 import numpy as np
 
 import pyrt
 from pyrt import bvh
+from pyrt.timing import median_seconds
 
 
 def pinhole(n: int = 1024, fov_deg: float = 60.0):
@@ -28,16 +28,6 @@ def pinhole(n: int = 1024, fov_deg: float = 60.0):
     d = np.stack([x, y, np.ones_like(x)], -1).reshape(-1, 3)
     d /= np.linalg.norm(d, axis=1, keepdims=True)
     return np.array([0.0, 0.0, -3.0], np.float32), d.astype(np.float32)
-
-
-def median_seconds(fn, repeat: int) -> float:
-    fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
 
 
 def open3d_rate(v, f, o, d, repeat):
