@@ -150,7 +150,10 @@ def to_pov(scene, width: int, height: int, *, aov: str | None = None) -> str:
     for k, obj in enumerate(scene.objects):
         label = safe_comment(obj.name)
         out.append(f"// object {k}" + (f": {label}" if label else ""))
-        body = [_shape(obj, scene.path)]
+        source = obj
+        while source.type == "instance":  # the mesh again, written out (no #declare)
+            source = scene.objects[source.params["geometry_id"]]
+        body = [_shape(source, scene.path)]
         if aov is None:
             body.append(f"  {_beauty_texture(obj)}")
         elif aov == "id":

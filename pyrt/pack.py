@@ -182,7 +182,10 @@ def _top_level(obj_r: np.ndarray, n_node: int, dtype):
     return top, _widen(tree.box[:, :3], tree.box[:, 3:], dtype), node.astype(np.int32)
 
 
-def pack(objects: tuple[Geometry, ...], dtype, record_dtype) -> PackedScene:
+def pack(objects: tuple[Geometry, ...], dtype, record_dtype,
+         cache: dict | None = None) -> PackedScene:
+    """The device buffers of ``objects`` for ``dtype`` kernels. ``cache`` (the Scene's) keeps
+    each mesh's BVH across scene changes, so that a change rebuilds only what changed."""
     m = len(objects)
     obj_i = np.zeros((max(m, 1), 4), np.int32)
     obj_r = np.zeros((max(m, 1), OBJ_REALS))
@@ -192,16 +195,29 @@ def pack(objects: tuple[Geometry, ...], dtype, record_dtype) -> PackedScene:
     boxes = [np.zeros((0, 6), dtype)]
     nodes = [np.zeros((0, 2), np.int32)]
     n_tri = n_node = 0
+    placed: dict[int, tuple[int, int]] = {}  # mesh id -> (first face, root node)
     for k, obj in enumerate(objects):
         flags = 0
         if obj.transform is not None:
             flags |= FLAG_TRANSFORM
             obj_r[k, :12] = np.linalg.inv(obj.transform)[:3, :].reshape(12)
         obj_r[k, BOUND - 1:BOUND + 4] = _world_bound(obj)
+        if obj.kind in ("triangle", "mesh") and "instance_of" in obj.params:
+            # the source mesh's faces and BVH (it comes earlier: its id is lower)
+            obj_i[k] = [TYPE_IDS["mesh"], flags, *placed[obj.params["instance_of"]]]
+            continue
         if obj.kind in ("triangle", "mesh"):
             v, f = obj.params["vertices"], obj.params["faces"]
-            tri, face_ids, box, node = _mesh_bvh(v[f], np.dtype(dtype).type)
+            key = (id(obj), np.dtype(dtype).str)
+            hit = cache.get(key) if cache is not None else None
+            if hit is not None and hit[0] is obj:
+                tri, face_ids, box, node = hit[1]
+            else:
+                tri, face_ids, box, node = _mesh_bvh(v[f], np.dtype(dtype).type)
+                if cache is not None:
+                    cache[key] = (obj, (tri, face_ids, box, node))
             obj_i[k] = [TYPE_IDS["mesh"], flags, n_tri, n_node]
+            placed[k] = (n_tri, n_node)
             # global indices: leaves point into tri_r, inner nodes into bvh_node
             inner = node[:, 1] > 0
             node = node.astype(np.int64)

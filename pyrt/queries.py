@@ -59,7 +59,7 @@ class _Launch:
         key = (scene.version, self.dt.str, rec_dt.str)
         packed: PackedScene | None = scene._packed.get(key)
         if packed is None:
-            packed = pack(scene.objects, self.dt, rec_dt)
+            packed = pack(scene.objects, self.dt, rec_dt, scene._bvh_cache)
             scene._packed[key] = packed
         self.packed = packed
         self.n_obj = len(scene)

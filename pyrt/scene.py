@@ -26,6 +26,7 @@ class Scene:
         self._objects: list[g.Geometry] = []
         self._version = 0
         self._packed: dict = {}
+        self._bvh_cache: dict = {}  # per mesh and precision, kept across scene changes
 
     # -- pickling: caches stay behind -----------------------------------------------------
     def __getstate__(self):
@@ -34,6 +35,7 @@ class Scene:
     def __setstate__(self, state):
         self.__dict__.update(state)
         self._packed = {}
+        self._bvh_cache = {}
 
     def __len__(self) -> int:
         return len(self._objects)
@@ -141,6 +143,25 @@ class Scene:
         v, f = g.mesh_arrays(vertices, faces)
         return self._add("mesh", {"vertices": v, "faces": f}, transform, name)
 
+    def add_instance(self, geometry_id, transform=None, *, name=None) -> int:
+        """The mesh (or triangle) ``geometry_id`` placed again by ``transform``, without a copy:
+        the instance shares the mesh's faces and BVH. ``transform`` maps the mesh's own
+        coordinates (its vertices as given, before any transform it was added with) to the
+        world; ``primitive_ids`` are the mesh's face indices. Returns a new geometry id."""
+        if isinstance(geometry_id, bool) or not isinstance(geometry_id, (int, np.integer)):
+            raise TypeError(f"geometry_id must be an integer, not {geometry_id!r}")
+        if not 0 <= geometry_id < len(self._objects):
+            raise ValueError(f"geometry_id {geometry_id} is not in this scene "
+                             f"(ids 0..{len(self._objects) - 1})")
+        src = self._objects[int(geometry_id)]
+        if src.kind not in ("mesh", "triangle"):
+            raise ValueError(f"geometry_id {geometry_id} is a {src.kind}: only meshes and "
+                             "triangles can be instanced")
+        root = src.params.get("instance_of", int(geometry_id))
+        params = {"vertices": src.params["vertices"], "faces": src.params["faces"],
+                  "instance_of": root}
+        return self._add("mesh", params, transform, name)
+
     def add_mesh_file(self, path, *, transform=None, name=None) -> int:
         """A mesh read from a file (OBJ, PLY, STL, glTF/GLB, OFF, … through trimesh, the
         ``mesh`` extra); several meshes in one file are merged. ValueError naming the file when
@@ -151,8 +172,9 @@ class Scene:
         return self.add_mesh(v, f, transform=transform, name=name)
 
     def stats(self, dtype=np.float32) -> dict:
-        """What the scene holds on a device for ``dtype`` queries: object, triangle and BVH node
-        counts, and the bytes of the packed buffers (records, faces, BVHs), built if needed."""
+        """What the scene holds on a device for ``dtype`` queries: object, triangle (stored
+        once per mesh), instance and BVH node counts, and the bytes of the packed buffers
+        (records, faces, BVHs), built if needed."""
         from .pack import pack
         from .precision import resolve_dtype
 
@@ -161,11 +183,12 @@ class Scene:
         key = (self._version, dt.str, rec.str)
         packed = self._packed.get(key)
         if packed is None:
-            packed = pack(self.objects, dt, rec)
+            packed = pack(self.objects, dt, rec, self._bvh_cache)
             self._packed[key] = packed
         n_tri = sum(len(o.params["faces"]) for o in self._objects
-                    if o.kind in ("mesh", "triangle"))
-        return {"objects": len(self), "triangles": n_tri,
+                    if o.kind in ("mesh", "triangle") and "instance_of" not in o.params)
+        n_inst = sum("instance_of" in o.params for o in self._objects)
+        return {"objects": len(self), "triangles": n_tri, "instances": n_inst,
                 "bvh_nodes": int(len(packed.bvh_node)) if n_tri else 0,
                 "bvh_bytes": int(packed.bvh_box.nbytes + packed.bvh_node.nbytes) if n_tri else 0,
                 "bytes": int(packed.nbytes)}

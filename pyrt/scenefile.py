@@ -159,6 +159,7 @@ OBJECT_PARAMS: dict[str, dict[str, tuple[str, bool]]] = {
     "torus": {"major_radius": (NUM, True), "minor_radius": (NUM, True)},
     "triangle": {"a": (VEC3, True), "b": (VEC3, True), "c": (VEC3, True)},
     "mesh": {"vertices": (VEC3_LIST, True), "faces": (INT3_LIST, False)},
+    "instance": {"geometry_id": (INT, True)},
 }
 OBJECT_KEYS = ("type", "name", "color", "finish", "transform", "no_shadow")
 

@@ -208,3 +208,55 @@ def test_top_level_bvh_gives_the_same_hits_as_the_loop(dtype, rng, monkeypatch):
     dup = len(loop) - 4
     assert (got.geometry_ids[:200] == dup).sum() > 50
     assert not np.any(got.geometry_ids == dup + 1)  # the first of the two, never the second
+
+
+def test_instances_share_the_mesh_and_hit_like_a_copy(dtype, rng):
+    v, f = icosphere(2)
+    m = pyrt.math.povray_transform([{"scale": [1, 2, 1]}, {"rotate": [0, 30, 40]},
+                                    {"translate": [4, 0, 1]}])
+    inst = pyrt.Scene()
+    src = inst.add_mesh(v, f, transform=pyrt.math.translate([-3, 0, 0]))
+    k = inst.add_instance(src, m)
+    inst.add_instance(k, pyrt.math.translate([0, 5, 0]))  # an instance of an instance
+    copy = pyrt.Scene()
+    copy.add_mesh(v, f, transform=pyrt.math.translate([-3, 0, 0]))
+    copy.add_mesh(v, f, transform=m)
+    copy.add_mesh(v, f, transform=pyrt.math.translate([0, 5, 0]))
+    o = rng.normal(size=(5000, 3)) * 8
+    d = rng.normal(size=(5000, 3))
+    a = inst.cast_rays(origins=o, directions=d, dtype=dtype)
+    b = copy.cast_rays(origins=o, directions=d, dtype=dtype)
+    for key in a:
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+    assert (a.geometry_ids == 1).sum() > 10 and (a.geometry_ids == 2).sum() > 10
+    s_inst, s_copy = inst.stats(dtype), copy.stats(dtype)
+    assert s_inst["instances"] == 2 and s_inst["triangles"] == len(f)
+    assert s_inst["bvh_nodes"] * 3 == s_copy["bvh_nodes"]  # one BVH, not three
+
+
+def test_instance_errors():
+    scene = pyrt.Scene()
+    scene.add_sphere([0, 0, 0], 1)
+    with pytest.raises(ValueError, match="only meshes and triangles"):
+        scene.add_instance(0, None)
+    with pytest.raises(ValueError, match="not in this scene"):
+        scene.add_instance(5, None)
+    with pytest.raises(TypeError, match="integer"):
+        scene.add_instance("0", None)
+
+
+def test_a_change_rebuilds_only_what_changed(monkeypatch):
+    from pyrt import pack
+
+    v, f = icosphere(2)
+    scene = pyrt.Scene()
+    scene.add_mesh(v, f)
+    scene.cast_rays(origins=[0, 0, -5], directions=[0, 0, 1])
+    calls = []
+    real_build = pack.bvh_build.build
+    monkeypatch.setattr(pack.bvh_build, "build", lambda t: calls.append(len(t)) or real_build(t))
+    scene.add_sphere([3, 0, 0], 1)
+    scene.add_mesh(v[:, ::-1].copy(), f)
+    h = scene.cast_rays(origins=[0, 0, -5], directions=[[0, 0, 1], [3, 0, 5]])
+    assert calls == [len(f)]  # the new mesh only
+    np.testing.assert_array_equal(h.geometry_ids, [0, 1])

@@ -65,8 +65,10 @@ def test_scene_files_take_mesh_files_relative_to_themselves(tmp_path):
     desc = load_scene(ROOT / "tests" / "scenes" / "mesh_file.toml")
     scene = desc.build()
     assert scene.objects[1].kind == "mesh" and len(scene.objects[1].params["faces"]) == 320
+    assert scene.objects[3].params["instance_of"] == 1  # type = "instance", geometry_id = 1
+    assert scene.objects[3].params["faces"] is scene.objects[1].params["faces"]  # no copy
     text = povexport.to_pov(desc, 32, 24)
-    assert "mesh2 {" in text and "vertex_vectors { 162," in text
+    assert "mesh2 {" in text and text.count("vertex_vectors { 162,") == 2  # written twice
     assert "lumpy.obj" not in text  # the .pov never reads files
     # round trip keeps the reference, and a missing file is an error naming it and the object
     again = parse_scene(pyrt.scenefile.dumps_scene(desc), path=desc.path)

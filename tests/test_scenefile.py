@@ -176,4 +176,4 @@ def test_build_gives_geometry_ids_in_file_order():
     scene = d.build()
     assert len(scene) == len(d.objects)
     assert [o.kind for o in scene.objects] == [o.type for o in d.objects]
-    assert {o.type for o in d.objects} == set(sf.OBJECT_PARAMS)  # every primitive
+    assert {o.type for o in d.objects} == set(sf.OBJECT_PARAMS) - {"instance"}  # every primitive
