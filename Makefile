@@ -20,13 +20,15 @@ demo: $(STAMP_RUN)
 test: $(STAMP_TEST) povray
 	$(PY) -m pytest $(PYTEST_ARGS)
 
-# The peers in the bench extra: numba, and Open3D (open3d-cpu needs Debian's libusb-1.0-0).
+# The peers in the bench extra: numba, Open3D (open3d-cpu needs Debian's libusb-1.0-0),
+# embreex, and Mitsuba 3 (its LLVM backend needs Debian's libllvm19).
 bench: $(STAMP_TEST)
-	@if ! ldconfig -p 2>/dev/null | grep -q libusb-1.0.so.0; then \
+	@if ! ldconfig -p 2>/dev/null | grep -q libusb-1.0.so.0 || \
+	    ! ls /usr/lib/x86_64-linux-gnu/libLLVM-19.so >/dev/null 2>&1; then \
 	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
-	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libusb-1.0-0; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libusb-1.0-0 libllvm19; \
 	  else \
-	    echo "Open3D needs libusb: 'sudo apt-get install libusb-1.0-0' (its benchmark rows are skipped without it)"; \
+	    echo "Open3D needs libusb and Mitsuba libllvm19: 'sudo apt-get install libusb-1.0-0 libllvm19' (their benchmark rows are skipped without them)"; \
 	  fi; \
 	fi
 	$(PY) -m pip install -q -e '.[test,bench,mesh]'

@@ -4,8 +4,10 @@
 1024×1024 pinhole rays from (0, 0, −3) toward the origin, 60° field of view, row-major (the
 order a user's image gives); medians of 5. Build: ``pyrt.bvh.build`` alone and the whole first
 query (packing and BVH). Closest hit: ``cast_rays(surface=False)`` (t and ids) and every output,
-against Open3D's ``RaycastingScene.cast_rays`` (open3d-cpu, the ``bench`` extra; it needs
-Debian's libusb-1.0-0) and embreex / Mitsuba 3 where installed (skipped with a note otherwise).
+against Open3D's ``RaycastingScene.cast_rays`` (open3d-cpu; it needs Debian's libusb-1.0-0),
+embreex (one thread, ``rtcIntersect1`` in a loop) and Mitsuba 3's ``llvm_ad_rgb``
+``ray_intersect_preliminary`` (Embree inside; Debian's libllvm19), all in the ``bench`` extra
+and skipped with a note where missing.
 """
 
 from __future__ import annotations
@@ -57,6 +59,41 @@ def embreex_rate(v, f, o, d, repeat):
     return len(d) / s / 1e6, ""
 
 
+LIBLLVM = "/usr/lib/x86_64-linux-gnu/libLLVM-19.so"
+
+
+def mitsuba_rate(v, f, o, d, repeat):
+    import os
+
+    if "DRJIT_LIBLLVM_PATH" not in os.environ and os.path.exists(LIBLLVM):
+        os.environ["DRJIT_LIBLLVM_PATH"] = LIBLLVM
+    try:
+        import drjit as dr
+        import mitsuba as mi
+
+        mi.set_variant("llvm_ad_rgb")
+    except Exception as exc:  # noqa: BLE001
+        return None, (f"mitsuba unavailable ({type(exc).__name__}: {exc}; it needs Debian's "
+                      "libllvm19, which make bench installs as root)")
+    mesh = mi.Mesh("m", vertex_count=len(v), face_count=len(f), has_vertex_normals=False)
+    params = mi.traverse(mesh)
+    params["vertex_positions"] = mi.Float(np.ascontiguousarray(v, np.float32).ravel())
+    params["faces"] = mi.UInt(np.ascontiguousarray(f, np.uint32).ravel())
+    params.update()
+    scene = mi.load_dict({"type": "scene", "m": mesh})
+    origins = np.broadcast_to(o, d.shape)
+    ray = mi.Ray3f(o=mi.Point3f(*(np.ascontiguousarray(origins[:, k]) for k in range(3))),
+                   d=mi.Vector3f(*(np.ascontiguousarray(d[:, k]) for k in range(3))))
+
+    def run():
+        si = scene.ray_intersect_preliminary(ray)
+        dr.eval(si.t, si.prim_index)
+        dr.sync_thread()  # evaluation is asynchronous: wait for it
+
+    s = median_seconds(run, repeat)
+    return len(d) / s / 1e6, ""
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="sub 6 only, 3 repeats")
@@ -86,15 +123,14 @@ def main(argv=None) -> None:
               f"({st['bvh_bytes'] / 2**20:.1f} MiB); build {t_build:.3f} s (first query, "
               f"packing included, {t_first:.2f} s)")
         print(f"  pyrt closest hit: t and ids {ids:.1f} Mrays/s, every output {full:.1f}")
-        for label, fn in (("open3d RaycastingScene", open3d_rate), ("embreex", embreex_rate)):
+        for label, fn in (("open3d RaycastingScene", open3d_rate), ("embreex", embreex_rate),
+                          ("mitsuba 3 ray_intersect_preliminary", mitsuba_rate)):
             rate, note = fn(v, f, o, d, repeat)
             if rate is None:
                 print(f"  {label}: skipped, {note}")
             else:
                 print(f"  {label}: {rate:.1f} Mrays/s (pyrt t and ids {ids / rate:.2f}x, every "
                       f"output {full / rate:.2f}x)")
-        print("  mitsuba 3: not run here (needs Debian's libllvm19; ../shared/reference/peers.md "
-              "has its figures: 38.3 / 24.4 Mrays/s for sub 6 / 8)")
     print("many objects: python -m benchmarks.objects")
 
 
