@@ -37,6 +37,7 @@
 #include "disc.cl"
 #include "triangle.cl"
 #include "torus.cl"
+#include "infinite.cl"
 #include "common/lanes.h"
 
 #define PYRT_SPHERE 0
@@ -47,6 +48,8 @@
 #define PYRT_DISC 5
 #define PYRT_MESH 6
 #define PYRT_TORUS 7
+#define PYRT_INF_CYLINDER 8
+#define PYRT_INF_CONE 9
 
 #define PYRT_FLAG_TRANSFORM 1
 
@@ -223,6 +226,8 @@ PYRT_FN void pyrt_analytic_crossings(int type, pyrt_local_ray lr, __global const
     case PYRT_CONE: cone_crossings(lr, prm, flags, c); break;
     case PYRT_DISC: disc_crossings(lr, prm, flags, c); break;
     case PYRT_TORUS: torus_crossings(lr, prm, flags, c); break;
+    case PYRT_INF_CYLINDER: infinite_cylinder_crossings(lr, prm, c); break;
+    case PYRT_INF_CONE: infinite_cone_crossings(lr, prm, c); break;
     default: break;
     }
 }
@@ -239,7 +244,8 @@ PYRT_FN pyrt_local_ray pyrt_object_ray(wvec3 ow, wvec3 dw, __global const wide *
                                        int flags)
 {
     /* planes are met in world space (plane.cl) */
-    bool recentre = type != PYRT_PLANE && type != PYRT_MESH;
+    bool recentre = type != PYRT_PLANE && type != PYRT_MESH && type != PYRT_INF_CYLINDER &&
+                    type != PYRT_INF_CONE;
     bool xf = (flags & PYRT_FLAG_TRANSFORM) != 0 && type != PYRT_PLANE;
     return pyrt_local(ow, dw, pyrt_frame_uniform(rec), xf, PYRT_MASK(recentre));
 }
@@ -264,7 +270,8 @@ PYRT_FN vec3 pyrt_surface(wvec3 ow, wvec3 dw, vec3 pp, idxv k, idxv type, idxv p
     } else {
         f = pyrt_frame_gather(obj_r, offset);
     }
-    maskv recentre = type != PYRT_PLANE && type != PYRT_MESH;
+    maskv recentre = type != PYRT_PLANE && type != PYRT_MESH && type != PYRT_INF_CYLINDER &&
+                     type != PYRT_INF_CONE;
     /* the hit point in the local frame of the loop (planes: world space, see plane.cl) */
     vec3 p = pp;
     maskv plane = type == PYRT_PLANE;
@@ -292,6 +299,8 @@ PYRT_FN vec3 pyrt_surface(wvec3 ow, wvec3 dw, vec3 pp, idxv k, idxv type, idxv p
     PYRT_SURFACE_OF(CONE, cone)
     PYRT_SURFACE_OF(DISC, disc)
     PYRT_SURFACE_OF(TORUS, torus)
+    PYRT_SURFACE_OF(INF_CYLINDER, infinite_cylinder)
+    PYRT_SURFACE_OF(INF_CONE, infinite_cone)
 #undef PYRT_SURFACE_OF
     /* thin tubes (r < (R + r)/10) take the normal refined in wide (torus.cl): a float32 hit
      * point's error δ turns into δ/r there; fat ones are within 2e-6 rad without it */
@@ -302,6 +311,11 @@ PYRT_FN vec3 pyrt_surface(wvec3 ow, wvec3 dw, vec3 pp, idxv k, idxv type, idxv p
             pyrt_local_ray lr = pyrt_local(ow, dw, f, xf, recentre);
             n = v3_select(thin, torus_normal_refined(lr, tl, prm), n);
         }
+    }
+    maskv unbounded = type == PYRT_INF_CYLINDER || type == PYRT_INF_CONE;
+    if (pyrt_any(unbounded)) {
+        pyrt_local_ray lr = pyrt_local(ow, dw, f, xf, recentre);
+        n = v3_select(unbounded, infinite_normal_refined(lr, tl, prm, type == PYRT_INF_CONE), n);
     }
     maskv mesh = type == PYRT_MESH;
     if (pyrt_any(mesh)) {

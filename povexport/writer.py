@@ -88,6 +88,36 @@ def _shape(obj, scene_path=None) -> str:
     raise ExportError(f"object type {kind!r} has no POV-Ray translation")
 
 
+def _axis_frame(point, axis) -> np.ndarray:
+    """The 4x4 that takes a frame with y along ``axis`` and its origin at ``point`` to the
+    object's space (any two unit vectors across the axis: the quadrics are symmetric)."""
+    a = np.asarray(axis, np.float64)
+    a = a / np.linalg.norm(a)
+    least = np.eye(3)[int(np.argmin(np.abs(a)))]
+    e1 = np.cross(a, least)
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(e1, a)
+    m = np.eye(4)
+    m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = e1, a, e2, point
+    return m
+
+
+def _quadric(obj) -> tuple[str, np.ndarray]:
+    """POV-Ray's ``quadric`` for the notes' unbounded primitives, in a frame with y along the
+    axis: x² + z² − r² = 0, and x² + z² − tan²θ·y² = 0 kept where y > 0 (an intersection with
+    the half-space plane { −y, 0 }: its inside is y > 0)."""
+    p = obj.params
+    n = sdl_number
+    if obj.type == "infinite_cylinder":
+        r = float(p["radius"])
+        text = f"quadric {{ <1, 0, 1>, <0, 0, 0>, <0, 0, 0>, {n(-r * r)}"
+        return text, _axis_frame(p["point"], p["axis"])
+    k = float(np.tan(np.radians(p["half_angle_deg"]))) ** 2
+    text = (f"intersection {{\n  quadric {{ <1, {n(-k)}, 1>, <0, 0, 0>, <0, 0, 0>, 0 }}\n"
+            "  plane { <0, -1, 0>, 0 }")
+    return text, _axis_frame(p["apex"], p["axis"])
+
+
 def _beauty_texture(obj) -> str:
     f = obj.finish
     n = sdl_number
@@ -99,10 +129,14 @@ def _beauty_texture(obj) -> str:
     return f"texture {{ pigment {{ {_rgb(obj.color, 'color')} }} {finish} }}"
 
 
-def _matrix(obj) -> str | None:
+def _matrix(obj, local: np.ndarray | None = None) -> str | None:
+    """The object's transform (after ``local``, a frame of the shape itself) as POV-Ray's
+    ``matrix``; None when there is neither."""
     from pyrt.math import to_povray_matrix
 
     m = obj.matrix()
+    if local is not None:
+        m = local if m is None else m @ local
     if m is None:
         return None
     return f"matrix {sdl_vector(to_povray_matrix(m), 'transform')}"
@@ -153,12 +187,17 @@ def to_pov(scene, width: int, height: int, *, aov: str | None = None) -> str:
         source = obj
         while source.type == "instance":  # the mesh again, written out (no #declare)
             source = scene.objects[source.params["geometry_id"]]
-        body = [_shape(source, scene.path)]
+        local = None
+        if source.type in ("infinite_cylinder", "infinite_cone"):
+            shape, local = _quadric(source)
+            body = [shape]
+        else:
+            body = [_shape(source, scene.path)]
         if aov is None:
             body.append(f"  {_beauty_texture(obj)}")
         elif aov == "id":
             body.append(f"  {passes.id_texture(k)}")
-        m = _matrix(obj)
+        m = _matrix(obj, local)
         if m:
             body.append(f"  {m}")
         if world_texture is not None:  # after the transform: world space

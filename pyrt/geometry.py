@@ -12,7 +12,8 @@ import numpy as np
 
 from .math import _validate
 
-KINDS = ("sphere", "plane", "box", "cylinder", "cone", "disc", "torus", "triangle", "mesh")
+KINDS = ("sphere", "plane", "box", "cylinder", "cone", "disc", "torus", "triangle", "mesh",
+         "infinite_cylinder", "infinite_cone")
 
 
 @dataclass(frozen=True, eq=False)

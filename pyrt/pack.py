@@ -15,7 +15,7 @@ from . import bvh as bvh_build
 from .geometry import Geometry
 
 TYPE_IDS = {"sphere": 0, "plane": 1, "box": 2, "cylinder": 3, "cone": 4, "disc": 5, "mesh": 6,
-            "torus": 7}
+            "torus": 7, "infinite_cylinder": 8, "infinite_cone": 9}
 FLAG_TRANSFORM, FLAG_OPEN = 1, 2
 OBJ_REALS, PRM, BOUND = 28, 15, 24
 # a top-level BVH over the objects from this many bounded ones on (below, the kernels loop
@@ -73,6 +73,11 @@ def _record(obj: Geometry) -> tuple[int, np.ndarray, list[float], bool]:
     if kind == "disc":
         return (TYPE_IDS[kind], p["center"], [*p["normal"], p["radius"], p["hole_radius"]],
                 False)
+    if kind == "infinite_cylinder":  # not recentred (kernels/infinite.cl): reference 0
+        return TYPE_IDS[kind], np.zeros(3), [*p["axis"], p["radius"], *p["point"]], False
+    if kind == "infinite_cone":
+        cos2 = float(np.cos(np.radians(p["half_angle_deg"]))) ** 2
+        return TYPE_IDS[kind], np.zeros(3), [*p["axis"], cos2, *p["apex"]], False
     raise AssertionError(kind)
 
 

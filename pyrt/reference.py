@@ -194,6 +194,42 @@ def _object_crossings(obj: Geometry, o: np.ndarray, d: np.ndarray):
     elif obj.kind == "torus":
         for t, normal in _torus(o, d, LD(p["major_radius"]), LD(p["minor_radius"])):
             _emit(out, idx, t, 0, normal)
+    elif obj.kind in ("infinite_cylinder", "infinite_cone"):
+        # in a frame whose z is the axis: x² + y² = r², or x² + y² = tan²θ·z² with z > 0
+        origin = p["point"] if obj.kind == "infinite_cylinder" else p["apex"]
+        frame = _frame(p["axis"]).astype(LD)
+        lo, ld = (o - origin.astype(LD)) @ frame.T, d @ frame.T
+        if obj.kind == "infinite_cylinder":
+            r = LD(p["radius"])
+            a = ld[:, 0] ** 2 + ld[:, 1] ** 2
+            b = 2 * (lo[:, 0] * ld[:, 0] + lo[:, 1] * ld[:, 1])
+            c = lo[:, 0] ** 2 + lo[:, 1] ** 2 - r * r
+        else:
+            k = LD(np.tan(np.radians(p["half_angle_deg"]))) ** 2
+            a = ld[:, 0] ** 2 + ld[:, 1] ** 2 - k * ld[:, 2] ** 2
+            b = 2 * (lo[:, 0] * ld[:, 0] + lo[:, 1] * ld[:, 1] - k * lo[:, 2] * ld[:, 2])
+            c = lo[:, 0] ** 2 + lo[:, 1] ** 2 - k * lo[:, 2] ** 2
+        with np.errstate(divide="ignore", invalid="ignore"):
+            for t in _quadratic(a, b, c):
+                # Newton on the implicit function at the root (long double): the quadratic's
+                # coefficients lose digits for rays nearly parallel to the surface
+                for _ in range(3):
+                    q = lo + t[:, None] * ld
+                    if obj.kind == "infinite_cylinder":
+                        f = q[:, 0] ** 2 + q[:, 1] ** 2 - r * r
+                        g = 2 * (q[:, 0] * ld[:, 0] + q[:, 1] * ld[:, 1])
+                    else:
+                        f = q[:, 0] ** 2 + q[:, 1] ** 2 - k * q[:, 2] ** 2
+                        g = 2 * (q[:, 0] * ld[:, 0] + q[:, 1] * ld[:, 1] - k * q[:, 2] * ld[:, 2])
+                    step = f / g
+                    t = np.where(np.isfinite(step), t - step, t)
+                q = lo + t[:, None] * ld
+                if obj.kind == "infinite_cylinder":
+                    n_local = np.stack([q[:, 0], q[:, 1], np.zeros_like(q[:, 0])], axis=1)
+                else:  # outward: the gradient of tan²θ·z² − x² − y²'s negative
+                    t = np.where(q[:, 2] > 0, t, np.nan)
+                    n_local = np.stack([q[:, 0], q[:, 1], -k * q[:, 2]], axis=1)
+                _emit(out, idx, t, 0, n_local @ frame)
     elif obj.kind == "disc":
         c, nn = p["center"].astype(LD), p["normal"].astype(LD)
         with np.errstate(divide="ignore", invalid="ignore"):

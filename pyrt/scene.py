@@ -120,6 +120,27 @@ class Scene:
         return self._add("torus", {"major_radius": major, "minor_radius": minor}, transform,
                          name)
 
+    def add_infinite_cylinder(self, point, axis, radius, *, transform=None, name=None) -> int:
+        """The notes' infinite cylinder (5.2.4, any axis): the points at distance ``radius``
+        from the line through ``point`` along ``axis`` (normalised first). Unbounded: it is
+        never culled and has no POV-Ray primitive (the exporter writes a ``quadric``)."""
+        return self._add("infinite_cylinder", {"point": g.point("point", point),
+                                               "axis": g.unit_vector("axis", axis),
+                                               "radius": g.positive("radius", radius)},
+                         transform, name)
+
+    def add_infinite_cone(self, apex, axis, half_angle_deg, *, transform=None,
+                          name=None) -> int:
+        """The notes' cone (5.2.8): apex, axis (normalised first) and half-angle in degrees,
+        0 < half_angle_deg < 90; one nappe, the one the axis points into, unbounded."""
+        angle = _validate.as_scalar("half_angle_deg", half_angle_deg)
+        if not 0 < angle < 90:
+            raise ValueError(f"half_angle_deg must be between 0 and 90 degrees (exclusive), "
+                             f"got {angle}")
+        return self._add("infinite_cone", {"apex": g.point("apex", apex),
+                                           "axis": g.unit_vector("axis", axis),
+                                           "half_angle_deg": angle}, transform, name)
+
     def add_triangle(self, a, b, c, *, transform=None, name=None) -> int:
         """POV-Ray ``triangle { a, b, c }``; its geometric normal is (b − a) × (c − a)."""
         pa, pb, pc = g.point("a", a), g.point("b", b), g.point("c", c)

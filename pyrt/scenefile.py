@@ -160,6 +160,8 @@ OBJECT_PARAMS: dict[str, dict[str, tuple[str, bool]]] = {
     "triangle": {"a": (VEC3, True), "b": (VEC3, True), "c": (VEC3, True)},
     "mesh": {"vertices": (VEC3_LIST, True), "faces": (INT3_LIST, False)},
     "instance": {"geometry_id": (INT, True)},
+    "infinite_cylinder": {"point": (VEC3, True), "axis": (VEC3, True), "radius": (NUM, True)},
+    "infinite_cone": {"apex": (VEC3, True), "axis": (VEC3, True), "half_angle_deg": (NUM, True)},
 }
 OBJECT_KEYS = ("type", "name", "color", "finish", "transform", "no_shadow")
 

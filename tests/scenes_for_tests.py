@@ -27,13 +27,18 @@ def single(kind: str, transform=None) -> pyrt.Scene:
         "torus": lambda: s.add_torus(1.0, 0.3, transform=transform),
         "thin_torus": lambda: s.add_torus(1.0, 0.02, transform=transform),
         "spindle_torus": lambda: s.add_torus(0.5, 0.8, transform=transform),
+        "infinite_cylinder": lambda: s.add_infinite_cylinder([0.1, 0, -0.2], [0.3, 1, 0.2], 0.7,
+                                                             transform=transform),
+        "infinite_cone": lambda: s.add_infinite_cone([0, -0.8, 0.1], [0.1, 1, -0.2], 35,
+                                                     transform=transform),
     }[kind]
     add()
     return s
 
 
 KINDS = ["sphere", "plane", "box", "cylinder", "open_cylinder", "cone", "pointed_cone", "disc",
-         "triangle", "mesh", "torus", "thin_torus", "spindle_torus"]
+         "triangle", "mesh", "torus", "thin_torus", "spindle_torus", "infinite_cylinder",
+         "infinite_cone"]
 
 
 def octahedron():

@@ -35,7 +35,7 @@ def test_the_suite_covers_what_the_issue_names():
     assert len(SCENES) >= 10
     kinds = {o.type for p in SCENES for o in load_scene(p).objects}
     assert kinds == {"sphere", "plane", "box", "cylinder", "cone", "disc", "torus", "triangle",
-                     "mesh", "instance"}
+                     "mesh", "instance", "infinite_cylinder", "infinite_cone"}
     cams = {load_scene(p).camera.type for p in SCENES}
     assert cams == {"perspective", "orthographic"}
     sizes = [(load_scene(p).render.width, load_scene(p).render.height) for p in SCENES]

@@ -176,4 +176,6 @@ def test_build_gives_geometry_ids_in_file_order():
     scene = d.build()
     assert len(scene) == len(d.objects)
     assert [o.kind for o in scene.objects] == [o.type for o in d.objects]
-    assert {o.type for o in d.objects} == set(sf.OBJECT_PARAMS) - {"instance"}  # every primitive
+    # every primitive POV-Ray names (the unbounded ones and instances have scenes of their own)
+    assert {o.type for o in d.objects} == set(sf.OBJECT_PARAMS) - {"instance", "infinite_cylinder",
+                                                                  "infinite_cone"}

@@ -1,0 +1,159 @@
+/* infinite.cl: the notes' unbounded quadrics, which POV-Ray has no named primitive for.
+ *
+ * Infinite cylinder (notes 5.2.4, any axis): the points at distance r from the line through
+ * the point q along the unit axis a. With p = o + t·d relative to q and ⊥ the part normal to
+ * a, ‖p⊥‖² = r²: A = ‖d⊥‖², h = d⊥·o⊥, C = ‖o⊥‖² − r². Normal p⊥ (outward).
+ *
+ * Infinite cone (notes 5.2.8, one nappe): apex q, unit axis a, half-angle θ < 90°:
+ * (p·a)² = cos²θ·‖p‖² with p·a > 0. A = (d·a)² − cos²θ‖d‖², h = (d·a)(o·a) − cos²θ(d·o),
+ * C = (o·a)² − cos²θ‖o‖². ERRATA 5.2.8: the false nappe is rejected at the hit point,
+ * (P(t) − apex)·a > 0, not by the side the ray origin is on. Normal cos²θ·p − (p·a)·a
+ * (outward: away from the axis).
+ *
+ * Numerics: unbounded shapes are met far from any reference point, so the ray is not moved
+ * next to one (t0 = 0: the world t is the t found, with no sum t0 + t_local to cancel); each
+ * root of the quadratic is polished by two Newton steps in `wide` on f(t) evaluated at the
+ * root itself, which a ray almost parallel to the surface (a cone's generator, a cylinder's
+ * axis) needs.
+ * Record: reference point 0; parameters a.xyz, r (cylinder) or cos²θ (cone), q.xyz.
+ * Both: one part (0); uv = (turn around a, as a fraction in [0, 1), from pyrt_frame_from_axis's
+ * e1 toward e2; signed distance along a from q). A ray parallel to a cylinder's axis (A = 0),
+ * or along a cone's surface line, crosses nothing.
+ */
+#include "common/hit.h"
+#include "common/roots.h"
+
+/* Two Newton steps from t on the cylinder's (cone = 0; k = r²) or the cone's (cone = 1;
+ * k = cos²θ) implicit function along o + t·d, in wide; the root in wide. */
+PYRT_FN widev infinite_polish_w(wvec3 o, wvec3 d, wvec3 a, widev k, int cone, realv t)
+{
+    widev tw = pyrt_widen(t);
+    for (int step = 0; step < 2; ++step) {
+        wvec3 p = w3_madd(o, tw, d);
+        widev pa = w3_dot(p, a), da = w3_dot(d, a);
+        widev f, g;
+        if (cone) {
+            f = pa * pa - k * w3_dot(p, p);
+            g = (widev)2.0 * (pa * da - k * w3_dot(p, d));
+        } else {
+            wvec3 pp = w3_madd(p, -pa, a), dp = w3_madd(d, -da, a);
+            f = w3_dot(pp, pp) - k;
+            g = (widev)2.0 * w3_dot(pp, dp);
+        }
+        widev next = tw - f / g;
+        /* masks compare in real: a float32 build's wide lanes have another mask type; a
+         * step that fails (g = 0, non-finite) keeps the root as it is */
+        realv moved = pyrt_narrow(next);
+        widev keep = pyrt_widen(pyrt_isfinite(moved) && pyrt_narrow(g) != R(0.0)
+                                    ? (realv)R(0.0) : (realv)R(1.0));
+        tw = next + keep * (tw - next); /* keep = 1: stay (no mask across lane types) */
+    }
+    return tw;
+}
+
+/* The polished root in real, or NaN when the residual there is above the rounding of the
+ * function's terms (64·eps of them, in real's eps): a quadratic whose rounded coefficients
+ * show two roots where the ray only passes near the surface (by the apex, far away) then
+ * crosses nothing, as its exact form says. */
+PYRT_FN realv infinite_polish(wvec3 o, wvec3 d, wvec3 a, widev k, int cone, realv t)
+{
+    widev tw = infinite_polish_w(o, d, a, k, cone, t);
+    wvec3 p = w3_madd(o, tw, d);
+    widev pa = w3_dot(p, a), pp = w3_dot(p, p);
+    widev f = cone ? pa * pa - k * pp : (pp - pa * pa) - k;
+    /* the terms' size, and that of o and t·d whose difference p is: their rounding, times 2|p|,
+     * is what a true root's residual can be */
+    widev m = pyrt_sqrt_w(w3_dot(o, o)) + pyrt_sqrt_w(tw * tw * w3_dot(d, d));
+    widev scale = (cone ? pa * pa + k * pp : pp + k) + (widev)2.0 * m * pyrt_sqrt_w(pp);
+    realv out = pyrt_narrow(tw);
+    maskv near = pyrt_narrow(f * f) <= pyrt_narrow(scale * scale) * (R(64.0) * REAL_EPS) *
+                                           (R(64.0) * REAL_EPS);
+    return pyrt_isfinite(t) && pyrt_isfinite(out) && near ? out : (realv)NAN;
+}
+
+PYRT_FN void infinite_crossings(pyrt_local_ray lr, __global const wide *prm, int cone,
+                                pyrt_crossings *out)
+{
+    vec3 a = v3_rec(prm);
+    real s = (real)prm[3];
+    vec3 q = v3_rec(prm + 4);
+    vec3 o = v3_sub(lr.o, q), d = lr.d;
+    realv qa, qh, qc;
+    realv da = v3_dot(d, a), oa = v3_dot(o, a);
+    if (cone) {
+        qa = da * da - s * v3_dot(d, d);
+        qh = da * oa - s * v3_dot(d, o);
+        qc = oa * oa - s * v3_dot(o, o);
+    } else {
+        vec3 dp = v3_madd(d, -da, a), op = v3_madd(o, -oa, a);
+        qa = v3_dot(dp, dp);
+        qh = v3_dot(dp, op);
+        qc = v3_dot(op, op) - s * s;
+    }
+    realv t1, t2;
+    pyrt_solve_quadratic(qa, qh, qc, &t1, &t2);
+    wvec3 ow = w3_sub(lr.ow, w3_rec(prm + 4)), aw = w3_rec(prm);
+    widev k = cone ? (widev)prm[3] : (widev)prm[3] * (widev)prm[3];
+    t1 = infinite_polish(ow, lr.dw, aw, k, cone, t1);
+    t2 = infinite_polish(ow, lr.dw, aw, k, cone, t2);
+    if (cone) { /* the nappe on the axis side, tested at the hit point (in wide) */
+        widev oaw = w3_dot(ow, aw), daw = w3_dot(lr.dw, aw);
+        t1 = pyrt_narrow(oaw + pyrt_widen(t1) * daw) > R(0.0) ? t1 : (realv)NAN;
+        t2 = pyrt_narrow(oaw + pyrt_widen(t2) * daw) > R(0.0) ? t2 : (realv)NAN;
+    }
+    out->t0 = t1;
+    out->t1 = t2;
+}
+
+PYRT_FN void infinite_cylinder_crossings(pyrt_local_ray lr, __global const wide *prm,
+                                         pyrt_crossings *out)
+{
+    infinite_crossings(lr, prm, 0, out);
+}
+
+PYRT_FN void infinite_cone_crossings(pyrt_local_ray lr, __global const wide *prm,
+                                     pyrt_crossings *out)
+{
+    infinite_crossings(lr, prm, 1, out);
+}
+
+PYRT_FN vec3 infinite_cylinder_normal(vec3 p, idxv part, pyrt_lrec prm)
+{
+    vec3 a = lrec_v3(prm, 0), r = v3_sub(p, lrec_v3(prm, 4));
+    return v3_madd(r, -v3_dot(r, a), a);
+}
+
+PYRT_FN vec3 infinite_cone_normal(vec3 p, idxv part, pyrt_lrec prm)
+{
+    vec3 a = lrec_v3(prm, 0), r = v3_sub(p, lrec_v3(prm, 4));
+    return v3_madd(v3_scale(r, lrec_at(prm, 3)), -v3_dot(r, a), a);
+}
+
+PYRT_FN vec2 infinite_uv(vec3 p, pyrt_lrec prm)
+{
+    vec3 a = lrec_v3(prm, 0), r = v3_sub(p, lrec_v3(prm, 4));
+    return v2(pyrt_turn_fraction(r, a), v3_dot(r, a));
+}
+
+PYRT_FN vec2 infinite_cylinder_uv(vec3 p, idxv part, pyrt_lrec prm) { return infinite_uv(p, prm); }
+PYRT_FN vec2 infinite_cone_uv(vec3 p, idxv part, pyrt_lrec prm) { return infinite_uv(p, prm); }
+
+/* The normal at local t `tl` computed in wide from the ray (lr.ow, lr.dw), for lanes holding
+ * a cylinder or a cone (`cone` per lane): far along the axis, p − q is large and p⊥ small,
+ * and in real their difference would keep few digits. */
+PYRT_FN vec3 infinite_normal_refined(pyrt_local_ray lr, realv tl, pyrt_lrec prm, maskv cone)
+{
+    wvec3 a = w3(lrec_at_w(prm, 0), lrec_at_w(prm, 1), lrec_at_w(prm, 2));
+    wvec3 q = w3(lrec_at_w(prm, 4), lrec_at_w(prm, 5), lrec_at_w(prm, 6));
+    widev k = lrec_at_w(prm, 3);
+    /* the hit itself first refined in wide: a real t's rounding moves p along the ray */
+    wvec3 o = w3_sub(lr.ow, q);
+    widev tc = infinite_polish_w(o, lr.dw, a, k, 1, tl);
+    widev ty = infinite_polish_w(o, lr.dw, a, k * k, 0, tl);
+    widev pick = pyrt_widen(cone ? (realv)R(1.0) : (realv)R(0.0));
+    wvec3 r = w3_madd(o, ty + pick * (tc - ty), lr.dw);
+    widev ra = w3_dot(r, a);
+    vec3 cyl = v3_of(w3_madd(r, -ra, a));
+    vec3 con = v3_of(w3_madd(w3_scale(r, k), -ra, a));
+    return v3_select(cone, con, cyl);
+}
