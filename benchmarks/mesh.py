@@ -1,8 +1,9 @@
 """``python -m benchmarks.mesh [--quick]``: meshes through the BVH (issue 7), peers in one run.
 
 ``trimesh.creation.icosphere(subdivisions=6)`` (81,920 triangles) and ``(8)`` (1,310,720):
-1024×1024 pinhole rays from (0, 0, −3) toward the origin, 60° field of view, row-major (the
-order a user's image gives); medians of 5. Build: ``pyrt.bvh.build`` alone and the whole first
+1024×1024 pinhole rays from (0, 0, −3) toward the origin, 60° field of view, passed to pyrt as
+the image they are, (1024, 1024, 3) (so its packets are 4x4 pixels), and flat for comparison;
+the peers get the same rays flat; medians of 5. Build: ``pyrt.bvh.build`` alone and the whole first
 query (packing and BVH). Closest hit: ``cast_rays(surface=False)`` (t and ids) and every output,
 against Open3D's ``RaycastingScene.cast_rays`` (open3d-cpu; it needs Debian's libusb-1.0-0),
 embreex (one thread, ``rtcIntersect1`` in a loop) and Mitsuba 3's ``llvm_ad_rgb``
@@ -114,15 +115,20 @@ def main(argv=None) -> None:
         t0 = time.perf_counter()
         scene.cast_rays(origins=o, directions=d[:64], surface=False)
         t_first = time.perf_counter() - t0
+        image = d.reshape(1024, 1024, 3)  # image-shaped: packets of 4x4 pixels
         ids = len(d) / median_seconds(
-            lambda s=scene: s.cast_rays(origins=o, directions=d, surface=False), repeat) / 1e6
+            lambda s=scene: s.cast_rays(origins=o, directions=image, surface=False),
+            repeat) / 1e6
         full = len(d) / median_seconds(
-            lambda s=scene: s.cast_rays(origins=o, directions=d), repeat) / 1e6
+            lambda s=scene: s.cast_rays(origins=o, directions=image), repeat) / 1e6
+        flat = len(d) / median_seconds(
+            lambda s=scene: s.cast_rays(origins=o, directions=d, surface=False), repeat) / 1e6
         st = scene.stats()
         print(f"icosphere sub {sub}: {len(f):,} triangles, {st['bvh_nodes']:,} BVH nodes "
               f"({st['bvh_bytes'] / 2**20:.1f} MiB); build {t_build:.3f} s (first query, "
               f"packing included, {t_first:.2f} s)")
-        print(f"  pyrt closest hit: t and ids {ids:.1f} Mrays/s, every output {full:.1f}")
+        print(f"  pyrt closest hit, (1024, 1024, 3) rays: t and ids {ids:.1f} Mrays/s, every "
+              f"output {full:.1f}; the same rays flat (N, 3), rows of 16: t and ids {flat:.1f}")
         for label, fn in (("open3d RaycastingScene", open3d_rate), ("embreex", embreex_rate),
                           ("mitsuba 3 ray_intersect_preliminary", mitsuba_rate)):
             rate, note = fn(v, f, o, d, repeat)

@@ -68,25 +68,43 @@
     __global const real *t_max_buf, const uint tmax_stride,                                  \
     __global const int *obj_i, __global const wide *obj_r, const int n_obj,                  \
     __global const real *tri_r, __global const real *bvh_box, __global const int *bvh_node,  \
-    __global const int *tri_face, __global const int *top, const ulong n_rays
+    __global const int *tri_face, __global const int *top, const uint tile_w,               \
+    const ulong n_rays
 
 /* Ray index of lane l of work-item w, clamped to the last ray so that padding lanes read valid
  * memory (their results are never stored). */
-#define PYRT_RAY_INDEX(w, l) ((w) * PYRT_LANES + (l) < n_rays ? (w) * PYRT_LANES + (l) : n_rays - 1)
+#define PYRT_RAY_INDEX(w, l)                                                                \
+    (pyrt_lane_ray((w), (l), tile_w) < n_rays ? pyrt_lane_ray((w), (l), tile_w) : n_rays - 1)
+
+/* The ray of lane l of work-item w: w·LANES + l, or with tile_w > 0 (an image-shaped batch,
+ * rows of tile_w rays, a multiple of 4 rows; 16 lanes) the 4x4 tile w in row-major tile order:
+ * a packet of neighbouring pixels has a smaller footprint than a row of 16, so a BVH walk
+ * shared by its lanes visits fewer nodes. */
+PYRT_FN size_t pyrt_lane_ray(size_t w, uint l, uint tile_w)
+{
+#if PYRT_LANES == 16
+    if (tile_w != 0) {
+        size_t tiles = tile_w / 4;
+        size_t tr = w / tiles, tc = w % tiles;
+        return (tr * 4 + l / 4) * tile_w + tc * 4 + (l % 4);
+    }
+#endif
+    return w * PYRT_LANES + l;
+}
 
 #define PYRT_LOAD_RAYS(w)                                                                   \
-    pyrt_load_rays((w), n_rays, ray_o, o_stride, o_offset, ray_d, d_stride, d_offset,         \
+    pyrt_load_rays((w), n_rays, tile_w, ray_o, o_stride, o_offset, ray_d, d_stride, d_offset, \
                    t_min_buf, tmin_stride, t_max_buf, tmax_stride)
 
 /* One 3-vector per lane from a packed (N, 3) array read with a row stride (0: the same row
  * for every ray) and a row offset. */
-PYRT_FN vec3 pyrt_load_rows(size_t w, ulong n_rays, __global const real *a, uint stride,
-                            uint offset)
+PYRT_FN vec3 pyrt_load_rows(size_t w, ulong n_rays, uint tile_w, __global const real *a,
+                            uint stride, uint offset)
 {
     if (stride == 0)
         return v3_uniform(a + 3 * offset);
 #if PYRT_BLOCKS
-    if (stride == 1 && (w + 1) * PYRT_LANES <= n_rays)
+    if (stride == 1 && tile_w == 0 && (w + 1) * PYRT_LANES <= n_rays)
         return pyrt_load3_block(a + 3 * (w * PYRT_LANES + offset));
 #endif
     realv x, y, z;
@@ -107,12 +125,13 @@ PYRT_FN vec3 pyrt_load_rows(size_t w, ulong n_rays, __global const real *a, uint
 }
 
 /* One real per lane, read with a stride (0: a scalar for every ray). */
-PYRT_FN realv pyrt_load_reals(size_t w, ulong n_rays, __global const real *a, uint stride)
+PYRT_FN realv pyrt_load_reals(size_t w, ulong n_rays, uint tile_w, __global const real *a,
+                              uint stride)
 {
     if (stride == 0)
         return (realv)a[0];
 #if PYRT_BLOCKS
-    if (stride == 1 && (w + 1) * PYRT_LANES <= n_rays)
+    if (stride == 1 && tile_w == 0 && (w + 1) * PYRT_LANES <= n_rays)
         return pyrt_load_block(a + w * PYRT_LANES);
 #endif
 #if PYRT_LANES == 1
@@ -124,17 +143,17 @@ PYRT_FN realv pyrt_load_reals(size_t w, ulong n_rays, __global const real *a, ui
 #endif
 }
 
-PYRT_FN pyrt_ray pyrt_load_rays(size_t w, ulong n_rays, __global const real *ray_o,
+PYRT_FN pyrt_ray pyrt_load_rays(size_t w, ulong n_rays, uint tile_w, __global const real *ray_o,
                                 uint o_stride, uint o_offset, __global const real *ray_d,
                                 uint d_stride, uint d_offset, __global const real *t_min_buf,
                                 uint tmin_stride, __global const real *t_max_buf,
                                 uint tmax_stride)
 {
     pyrt_ray r;
-    r.o = pyrt_load_rows(w, n_rays, ray_o, o_stride, o_offset);
-    r.d = pyrt_load_rows(w, n_rays, ray_d, d_stride, d_offset);
-    r.t_min = pyrt_load_reals(w, n_rays, t_min_buf, tmin_stride);
-    r.t_max = pyrt_load_reals(w, n_rays, t_max_buf, tmax_stride);
+    r.o = pyrt_load_rows(w, n_rays, tile_w, ray_o, o_stride, o_offset);
+    r.d = pyrt_load_rows(w, n_rays, tile_w, ray_d, d_stride, d_offset);
+    r.t_min = pyrt_load_reals(w, n_rays, tile_w, t_min_buf, tmin_stride);
+    r.t_max = pyrt_load_reals(w, n_rays, tile_w, t_max_buf, tmax_stride);
     return r;
 }
 
@@ -152,7 +171,7 @@ PYRT_FN pyrt_ray pyrt_load_rays(size_t w, ulong n_rays, __global const real *ray
 #else
 #if PYRT_BLOCKS
 #define PYRT_TRY_BLOCK(w, BLOCK)                                                            \
-    if (((w) + 1) * PYRT_LANES <= n_rays) {                                                 \
+    if (tile_w == 0 && ((w) + 1) * PYRT_LANES <= n_rays) {                                  \
         size_t i0 = (w) * PYRT_LANES;                                                       \
         BLOCK                                                                               \
     } else
@@ -163,7 +182,7 @@ PYRT_FN pyrt_ray pyrt_load_rays(size_t w, ulong n_rays, __global const real *ray
     PYRT_TRY_BLOCK(w, BLOCK)                                                                \
     {                                                                                       \
         PYRT_FOR_LANES(l) {                                                                 \
-            size_t i = (w) * PYRT_LANES + l;                                                \
+            size_t i = pyrt_lane_ray((w), l, tile_w);                                       \
             if (i < n_rays) {                                                               \
                 STORE                                                                       \
             }                                                                               \
@@ -454,7 +473,8 @@ PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, __global con
                           __global const wide *obj_r, const int n_obj,
                           __global const real *tri_r, __global const real *bvh_box,
                           __global const int *bvh_node, __global const int *tri_face,
-                          __global const int *top, const ulong n_rays, __global real *t_out,
+                          __global const int *top, const uint tile_w, const ulong n_rays,
+                          __global real *t_out,
                           __global int *geom_out, __global int *prim_out,
                           __global uchar *hit_out, __global real *uv_out,
                           __global real *normal_out, __global uchar *front_out)
@@ -528,7 +548,7 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
     size_t w = get_global_id(0);
     pyrt_ray r = PYRT_LOAD_RAYS(w);
     pyrt_closest(w, r, w3_of(r.o), w3_of(r.d), obj_i, obj_r, n_obj, tri_r, bvh_box, bvh_node,
-                 tri_face, top, n_rays, t_out, geom_out, prim_out, hit_out, uv_out, normal_out,
+                 tri_face, top, tile_w, n_rays, t_out, geom_out, prim_out, hit_out, uv_out, normal_out,
                  front_out);
 }
 
@@ -575,7 +595,7 @@ __kernel void scene_camera_hit(PYRT_SCENE_ARGS, __global const wide *frame,
     r.o = v3_of(ow);
     r.d = v3_of(dw);
     pyrt_closest(w, r, ow, dw, obj_i, obj_r, n_obj, tri_r, bvh_box, bvh_node, tri_face, top,
-                 n_rays,
+                 tile_w, n_rays,
                  t_out, geom_out, prim_out, hit_out, uv_out, normal_out, front_out);
     PYRT_STORE_LANES(w, {
         rays_out[6 * i] = PYRT_AT(r.o.x);

@@ -31,6 +31,17 @@ def lanes(cd: ComputeDevice) -> int:
     return width if width in (2, 4, 8, 16) else 1
 
 
+def _tile_width(shape: tuple, n_lanes: int, packed: PackedScene) -> int:
+    """The row length for 4x4-tile packets (kernels/scene.cl, pyrt_lane_ray), or 0: for an
+    image-shaped batch (leading shape (..., H, W), H and W multiples of 4) on 16 lanes, when
+    the scene walks a BVH (a mesh or a top level), where neighbouring pixels in one packet
+    visit fewer nodes than a row of 16 (measured +35-58 % on icospheres)."""
+    if n_lanes != 16 or len(shape) < 2 or shape[-1] % 4 or shape[-2] % 4:
+        return 0
+    has_bvh = bool((packed.obj_i[:, 0] == 6).any()) or int(packed.top[0]) >= 0
+    return int(shape[-1]) if has_bvh and shape[-1] < 2**31 else 0
+
+
 def _chunk_size(cd: ComputeDevice, chunk_size) -> int:
     if chunk_size is None:
         # at most ~1/16 of the largest allocation for the biggest per-ray buffer
@@ -68,6 +79,10 @@ class _Launch:
         self.precision = precision
         self.scene_bufs = [buffers.input_buffer(self.cd, a) for a in
                            (packed.obj_i, packed.obj_r)]
+        self.tile_w = _tile_width(self.batch.shape, self.lanes, packed)
+        if self.tile_w:  # chunks of whole 4-row bands, so that every tile lies in one chunk
+            band = 4 * self.tile_w
+            self.chunk = max(band, self.chunk // band * band)
         self.mesh_bufs = [buffers.input_buffer(self.cd, a) for a in
                           (packed.tri_r, packed.bvh_box, packed.bvh_node, packed.tri_face,
                            packed.top)]
@@ -84,7 +99,7 @@ class _Launch:
         for start in range(0, self.n, self.chunk):
             yield start, min(self.n, start + self.chunk)
 
-    def ray_args(self, start: int, stop: int) -> list:
+    def ray_args(self, start: int, stop: int, tile_w: int = 0) -> list:
         b = self.batch
         args: list = []
         for src in (b.origins, b.directions):
@@ -93,7 +108,7 @@ class _Launch:
         for src in (b.tmin, b.tmax):
             args += [buffers.input_buffer(self.cd, src.chunk(start, stop)), np.uint32(src.stride)]
         obj_i, obj_r = self.scene_bufs
-        args += [obj_i, obj_r, np.int32(self.n_obj), *self.mesh_bufs,
+        args += [obj_i, obj_r, np.int32(self.n_obj), *self.mesh_bufs, np.uint32(tile_w),
                  np.uint64(stop - start)]
         return args
 
@@ -103,8 +118,9 @@ class _Launch:
         out_bufs = [buffers.output_buffer(self.cd, o) for o in outputs]
         knl = self.program(n_lanes, surface).kernel(name)
         items = -(-(stop - start) // n_lanes)
+        tile_w = self.tile_w if n_lanes == 16 else 0
         knl(self.cd.queue, (buffers.global_size(items, LOCAL_SIZE),), (LOCAL_SIZE,),
-            *self.ray_args(start, stop), *extra, *out_bufs)
+            *self.ray_args(start, stop, tile_w), *extra, *out_bufs)
         for buf, arr in zip(out_bufs, outputs):
             buffers.read_back(self.cd, buf, arr)
 
@@ -204,6 +220,11 @@ def camera_hits(scene, frame, width: int, height: int, first_pixel: int, count: 
     rays = np.empty((n, 6), dt)
     packed = np.concatenate([frame.location, frame.direction, frame.right, frame.up])
     frame_buf = buffers.input_buffer(job.cd, np.ascontiguousarray(packed, job.packed.obj_r.dtype))
+    # pixel tiles when the block is whole 4-row bands of a width divisible by 4
+    aligned = width % 4 == 0 and first_pixel % width == 0 and count % (4 * width) == 0
+    job.tile_w = width if aligned and job.lanes == 16 else 0
+    if job.tile_w:
+        job.chunk = max(4 * width, job.chunk // (4 * width) * (4 * width))
     for s, e in job.chunks():
         job.run("scene_camera_hit", s, e,
                 [t[s:e], geom[s:e], prim[s:e], hit[s:e], uv[s:e], normal[s:e], front[s:e],

@@ -182,8 +182,10 @@ class Renderer:
             geometry_id=np.empty(n, np.int32), primitive_id=np.empty(n, np.int32),
             stats=RenderStats(w, h))
         start = time.perf_counter()
-        for first in range(0, n, BLOCK_PIXELS):
-            count = min(BLOCK_PIXELS, n - first)
+        # blocks of whole rows, a multiple of 4 of them, so camera packets can be 4x4 tiles
+        rows = max(4, BLOCK_PIXELS // w // 4 * 4)
+        for row in range(0, h, rows):
+            first, count = row * w, min(rows, h - row) * w
             self._block(frame, w, h, first, count, out)
             if progress is not None:
                 progress(first + count, n)

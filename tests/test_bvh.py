@@ -260,3 +260,30 @@ def test_a_change_rebuilds_only_what_changed(monkeypatch):
     h = scene.cast_rays(origins=[0, 0, -5], directions=[[0, 0, 1], [3, 0, 5]])
     assert calls == [len(f)]  # the new mesh only
     np.testing.assert_array_equal(h.geometry_ids, [0, 1])
+
+
+def test_image_shaped_batches_give_the_same_results_in_tiles(dtype, rng):
+    """An (H, W) batch with H, W multiples of 4 runs its packets as 4x4 tiles when the scene
+    walks a BVH (queries._tile_width); every ray's answer must equal the flat batch's."""
+    from pyrt import queries
+
+    v, f = icosphere(3)
+    scene = pyrt.Scene()
+    scene.add_mesh(v, f)
+    scene.add_sphere([2, 0, 0], 0.7)
+    dirs = rng.normal(size=(12, 20, 3)) * [0.4, 0.4, 1] + [0, 0, 1]
+    job = queries._Launch(scene, None, [0, 0, -4], dirs, 0.0, np.inf, dtype, None, None)
+    assert job.tile_w == 20
+    flat = dirs.reshape(-1, 3)
+    for chunk in (None, 80):  # 80 rays: one 4-row band per chunk
+        a = scene.cast_rays(origins=[0, 0, -4], directions=dirs, dtype=dtype, chunk_size=chunk)
+        b = scene.cast_rays(origins=[0, 0, -4], directions=flat, dtype=dtype)
+        for key in a:
+            np.testing.assert_array_equal(a[key].reshape(b[key].shape), b[key], err_msg=key)
+    occ = scene.test_occlusions(origins=[0, 0, -4], directions=dirs, tmax=4.5, dtype=dtype)
+    np.testing.assert_array_equal(occ.reshape(-1), scene.test_occlusions(
+        origins=[0, 0, -4], directions=flat, tmax=4.5, dtype=dtype))
+    cnt = scene.count_intersections(origins=[0, 0, -4], directions=dirs, dtype=dtype)
+    np.testing.assert_array_equal(cnt.reshape(-1), scene.count_intersections(
+        origins=[0, 0, -4], directions=flat, dtype=dtype))
+    assert a.hit.mean() > 0.15
