@@ -74,32 +74,38 @@ PYRT_FN realv infinite_polish(wvec3 o, wvec3 d, wvec3 a, widev k, int cone, real
 PYRT_FN void infinite_crossings(pyrt_local_ray lr, __global const wide *prm, int cone,
                                 pyrt_crossings *out)
 {
-    vec3 a = v3_rec(prm);
-    real s = (real)prm[3];
-    vec3 q = v3_rec(prm + 4);
-    vec3 o = v3_sub(lr.o, q), d = lr.d;
-    realv qa, qh, qc;
-    realv da = v3_dot(d, a), oa = v3_dot(o, a);
+    /* the quadratic in wide: the origin is not moved next to the surface, so in real its
+     * coefficients would lose the digits that decide a near-tangent ray's discriminant */
+    wvec3 a = w3_rec(prm), o = w3_sub(lr.ow, w3_rec(prm + 4)), d = lr.dw;
+    widev s = (widev)prm[3];
+    widev k = cone ? s : s * s;
+    widev da = w3_dot(d, a), oa = w3_dot(o, a);
+    widev qa, qh, qc;
     if (cone) {
-        qa = da * da - s * v3_dot(d, d);
-        qh = da * oa - s * v3_dot(d, o);
-        qc = oa * oa - s * v3_dot(o, o);
+        qa = da * da - s * w3_dot(d, d);
+        qh = da * oa - s * w3_dot(d, o);
+        qc = oa * oa - s * w3_dot(o, o);
     } else {
-        vec3 dp = v3_madd(d, -da, a), op = v3_madd(o, -oa, a);
-        qa = v3_dot(dp, dp);
-        qh = v3_dot(dp, op);
-        qc = v3_dot(op, op) - s * s;
+        wvec3 dp = w3_madd(d, -da, a), op = w3_madd(o, -oa, a);
+        qa = w3_dot(dp, dp);
+        qh = w3_dot(dp, op);
+        qc = w3_dot(op, op) - s * s;
     }
-    realv t1, t2;
-    pyrt_solve_quadratic(qa, qh, qc, &t1, &t2);
-    wvec3 ow = w3_sub(lr.ow, w3_rec(prm + 4)), aw = w3_rec(prm);
-    widev k = cone ? (widev)prm[3] : (widev)prm[3] * (widev)prm[3];
-    t1 = infinite_polish(ow, lr.dw, aw, k, cone, t1);
-    t2 = infinite_polish(ow, lr.dw, aw, k, cone, t2);
+    /* roots.h's cancellation-free form, in wide; selections go through 0/1 factors in real,
+     * since a float32 build's wide lanes have another mask type */
+    widev disc = qh * qh - qa * qc;
+    realv positive = pyrt_narrow(disc) > R(0.0) ? (realv)R(1.0) : (realv)R(0.0);
+    widev root = pyrt_sqrt_w(disc * pyrt_widen(positive));
+    widev sign = pyrt_widen(pyrt_copysign((realv)R(1.0), pyrt_narrow(qh)));
+    widev q = -(qh + sign * root);
+    realv r1 = pyrt_narrow(q / qa), r2 = pyrt_narrow(qc / q);
+    maskv ok = pyrt_narrow(disc) > R(0.0) && pyrt_narrow(qa) != R(0.0) && pyrt_narrow(q) != R(0.0);
+    realv t1 = ok ? pyrt_min(r1, r2) : (realv)NAN, t2 = ok ? pyrt_max(r1, r2) : (realv)NAN;
+    t1 = infinite_polish(o, d, a, k, cone, t1);
+    t2 = infinite_polish(o, d, a, k, cone, t2);
     if (cone) { /* the nappe on the axis side, tested at the hit point (in wide) */
-        widev oaw = w3_dot(ow, aw), daw = w3_dot(lr.dw, aw);
-        t1 = pyrt_narrow(oaw + pyrt_widen(t1) * daw) > R(0.0) ? t1 : (realv)NAN;
-        t2 = pyrt_narrow(oaw + pyrt_widen(t2) * daw) > R(0.0) ? t2 : (realv)NAN;
+        t1 = pyrt_narrow(oa + pyrt_widen(t1) * da) > R(0.0) ? t1 : (realv)NAN;
+        t2 = pyrt_narrow(oa + pyrt_widen(t2) * da) > R(0.0) ? t2 : (realv)NAN;
     }
     out->t0 = t1;
     out->t1 = t2;
