@@ -53,22 +53,18 @@ def median_rate(fn, n: int, repeat: int) -> float:
     return n / median_seconds(fn, repeat) / 1e6
 
 
-def hit_outputs(n: int, dt, front: bool = True) -> list[np.ndarray]:
-    """Arrays for scene_closest_hit (front=True: t, geom, prim, hit, uv, normal, front) or for
-    the baselines and stream_hits (front=False: t, geom, prim, uv, normal)."""
-    if front:
-        return [np.empty(n, dt), np.empty(n, np.int32), np.empty(n, np.int32),
-                np.empty(n, np.uint8), np.empty((n, 2), dt), np.empty((n, 3), dt),
-                np.empty(n, np.uint8)]
-    return [np.empty(n, dt), np.empty(n, np.int32), np.empty(n, np.int32),
-            np.empty((n, 2), dt), np.empty((n, 3), dt)]
+def hit_outputs(n: int, dt) -> list[np.ndarray]:
+    """Arrays for the baselines (t, geom, prim, uv, normal): scene_closest_hit's outputs
+    (queries._hit_arrays) less its hit and front flags."""
+    t, geom, prim, _, uv, normal, _ = queries._hit_arrays(n, dt)
+    return [t, geom, prim, uv, normal]
 
 
 def pyrt_workloads(scene, o, d, surface: bool = True) -> tuple:
     """(kernel launch, end-to-end cast_rays) callables; surface=False: t and ids only."""
     n, dt = len(o), o.dtype
     job = queries._Launch(scene, None, o, d, 0.0, np.inf, dt, None, None)
-    outs = hit_outputs(n, dt)
+    outs = queries._hit_arrays(n, dt)
 
     def launch():
         for s, e in job.chunks():
@@ -130,7 +126,7 @@ def streaming(o, d, ids_only: bool = False):
                           ("-D", f"PYRT_HAS_FP64={int(cd.has_fp64)}", "-D", f"PYRT_LANES={lanes}"))
     kernel = program.kernel("stream_ids" if ids_only else "stream_hits")
     n = len(o)
-    outs = hit_outputs(n, dt)[:4 if ids_only else 7]  # the same arrays as scene_closest_hit
+    outs = queries._hit_arrays(n, dt)[:4 if ids_only else 7]  # scene_closest_hit's arrays
 
     def run():
         ins = [buffers.input_buffer(cd, a) for a in (o, d)]
@@ -149,14 +145,14 @@ def numba_workloads(o, d) -> dict:
         return {}
     n, dt = len(o), o.dtype
     t = np.empty(n, dt)
-    outs = hit_outputs(n, dt, front=False)
+    outs = hit_outputs(n, dt)
     c = [0, 0, 0]
     return {
         "numba t": lambda: numba_baselines.sphere_t(o, d, c, 1.0, t),
         "numba t e2e": lambda: numba_baselines.sphere_t(o, d, c, 1.0, np.empty(n, dt)),
         "numba hits": lambda: numba_baselines.sphere_hits(o, d, c, 1.0, outs),
         "numba hits e2e": lambda: numba_baselines.sphere_hits(o, d, c, 1.0,
-                                                              hit_outputs(n, dt, front=False)),
+                                                              hit_outputs(n, dt)),
     }
 
 

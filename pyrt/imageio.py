@@ -28,8 +28,8 @@ AOV_NAMES = ("distance", "normal", "geometry_id", "primitive_id")
 _AOV_FORMATS = (".exr", ".npz")
 
 
-class ImageWriteError(OSError):
-    """An output that cannot be written (the message names the file and why)."""
+class ImageFileError(OSError):
+    """An image file that cannot be written or read (the message names the file and why)."""
 
 
 def output_format(path: str | os.PathLike, aovs: tuple[str, ...] = ()) -> str:
@@ -158,10 +158,10 @@ def _write_oiio(tmp: str, pixels: np.ndarray, channel_names, attributes: dict) -
         spec.attribute(key, value)
     out = oiio.ImageOutput.create(tmp)
     if out is None:
-        raise ImageWriteError(f"OpenImageIO cannot write {tmp!r}: {oiio.geterror()}")
+        raise ImageFileError(f"OpenImageIO cannot write {tmp!r}: {oiio.geterror()}")
     try:
         if not out.open(tmp, spec) or not out.write_image(np.ascontiguousarray(pixels)):
-            raise ImageWriteError(f"writing {tmp!r} failed: {out.geterror()}")
+            raise ImageFileError(f"writing {tmp!r} failed: {out.geterror()}")
     finally:
         out.close()
 
@@ -173,7 +173,7 @@ def read_image(path: str | os.PathLike) -> tuple[np.ndarray, list[str]]:
 
     inp = oiio.ImageInput.open(os.fspath(path))
     if inp is None:
-        raise ImageWriteError(f"cannot read image {os.fspath(path)!r}: {oiio.geterror()}")
+        raise ImageFileError(f"cannot read image {os.fspath(path)!r}: {oiio.geterror()}")
     try:
         spec = inp.spec()
         pixels = inp.read_image(spec.format)
@@ -181,5 +181,5 @@ def read_image(path: str | os.PathLike) -> tuple[np.ndarray, list[str]]:
     finally:
         inp.close()
     if pixels is None:
-        raise ImageWriteError(f"cannot read image {os.fspath(path)!r}")
+        raise ImageFileError(f"cannot read image {os.fspath(path)!r}")
     return np.asarray(pixels), names

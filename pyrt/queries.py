@@ -79,13 +79,18 @@ class _Launch:
         self.precision = precision
         self.scene_bufs = [buffers.input_buffer(self.cd, a) for a in
                            (packed.obj_i, packed.obj_r)]
-        self.tile_w = _tile_width(self.batch.shape, self.lanes, packed)
-        if self.tile_w:  # chunks of whole 4-row bands, so that every tile lies in one chunk
-            band = 4 * self.tile_w
-            self.chunk = max(band, self.chunk // band * band)
+        self.use_tiles(_tile_width(self.batch.shape, self.lanes, packed))
         self.mesh_bufs = [buffers.input_buffer(self.cd, a) for a in
                           (packed.tri_r, packed.bvh_box, packed.bvh_node, packed.tri_face,
                            packed.top)]
+
+    def use_tiles(self, width: int) -> None:
+        """4x4-tile packets over rows of ``width`` rays (0: none); chunks become whole 4-row
+        bands, so that every tile lies in one chunk."""
+        self.tile_w = width
+        if width:
+            band = 4 * width
+            self.chunk = max(band, self.chunk // band * band)
 
     def program(self, n_lanes: int, surface: bool = True):
         key = (n_lanes, surface)
@@ -125,25 +130,17 @@ class _Launch:
             buffers.read_back(self.cd, buf, arr)
 
 
-def cast_rays(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
-              surface: bool = True) -> Hits:
-    job = _Launch(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size)
-    n, dt = job.n, job.dt
-    t = np.empty(n, dt)
-    geom = np.empty(n, np.int32)
-    prim = np.empty(n, np.int32)
-    hit = np.empty(n, np.uint8)
-    m = n if surface else min(n, 1)  # without the surface the kernel leaves these alone
-    uv = np.empty((m, 2), dt)
-    normal = np.empty((m, 3), dt)
-    front = np.empty(m, np.uint8)
-    if n:
-        for s, e in job.chunks():
-            part = slice(s, e) if surface else slice(0, 1)
-            job.run("scene_closest_hit", s, e, [t[s:e], geom[s:e], prim[s:e], hit[s:e],
-                                                uv[part], normal[part], front[part]],
-                    surface=surface)
-    shape = job.batch.shape
+def _hit_arrays(n: int, dt, surface: bool = True) -> list[np.ndarray]:
+    """scene_closest_hit's outputs: t, geom, prim, hit, uv, normal, front (without the
+    surface, 1-row stand-ins for the last three: the kernel leaves them alone)."""
+    m = n if surface else min(n, 1)
+    return [np.empty(n, dt), np.empty(n, np.int32), np.empty(n, np.int32),
+            np.empty(n, np.uint8), np.empty((m, 2), dt), np.empty((m, 3), dt),
+            np.empty(m, np.uint8)]
+
+
+def _hits(arrays: list[np.ndarray], shape: tuple, surface: bool = True) -> Hits:
+    t, geom, prim, hit, uv, normal, front = arrays
     data = {"t_hit": t.reshape(shape), "hit": hit.view(bool).reshape(shape),
             "geometry_ids": geom.reshape(shape), "primitive_ids": prim.reshape(shape)}
     if surface:
@@ -151,6 +148,18 @@ def cast_rays(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk
                      "primitive_normals": normal.reshape(*shape, 3),
                      "front_face": front.view(bool).reshape(shape)})
     return Hits(data, surface=surface)
+
+
+def cast_rays(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
+              surface: bool = True) -> Hits:
+    job = _Launch(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size)
+    out = _hit_arrays(job.n, job.dt, surface)
+    if job.n:
+        for s, e in job.chunks():
+            part = slice(s, e) if surface else slice(0, 1)
+            job.run("scene_closest_hit", s, e, [a[s:e] for a in out[:4]] +
+                    [a[part] for a in out[4:]], surface=surface)
+    return _hits(out, job.batch.shape, surface)
 
 
 def test_occlusions(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size):
@@ -208,29 +217,16 @@ def camera_hits(scene, frame, width: int, height: int, first_pixel: int, count: 
     # a stand-in batch of one broadcast ray: the kernel reads only its t window
     job = _Launch(scene, None, np.zeros(3), np.array([0.0, 0.0, 1.0]), tmin, np.inf, dtype,
                   device, None)
-    dt, n = job.dt, count
-    job.n = n
-    t = np.empty(n, dt)
-    geom = np.empty(n, np.int32)
-    prim = np.empty(n, np.int32)
-    hit = np.empty(n, np.uint8)
-    uv = np.empty((n, 2), dt)
-    normal = np.empty((n, 3), dt)
-    front = np.empty(n, np.uint8)
-    rays = np.empty((n, 6), dt)
+    job.n = count
+    out = _hit_arrays(count, job.dt)
+    rays = np.empty((count, 6), job.dt)
     packed = np.concatenate([frame.location, frame.direction, frame.right, frame.up])
     frame_buf = buffers.input_buffer(job.cd, np.ascontiguousarray(packed, job.packed.obj_r.dtype))
     # pixel tiles when the block is whole 4-row bands of a width divisible by 4
     aligned = width % 4 == 0 and first_pixel % width == 0 and count % (4 * width) == 0
-    job.tile_w = width if aligned and job.lanes == 16 else 0
-    if job.tile_w:
-        job.chunk = max(4 * width, job.chunk // (4 * width) * (4 * width))
+    job.use_tiles(width if aligned and job.lanes == 16 else 0)
     for s, e in job.chunks():
-        job.run("scene_camera_hit", s, e,
-                [t[s:e], geom[s:e], prim[s:e], hit[s:e], uv[s:e], normal[s:e], front[s:e],
-                 rays[s:e]],
+        job.run("scene_camera_hit", s, e, [a[s:e] for a in out] + [rays[s:e]],
                 extra=[frame_buf, np.int32(frame.orthographic), np.uint32(width),
                        np.uint32(height), np.uint64(first_pixel + s)])
-    data = {"t_hit": t, "hit": hit.view(bool), "geometry_ids": geom, "primitive_ids": prim,
-            "primitive_uvs": uv, "primitive_normals": normal, "front_face": front.view(bool)}
-    return Hits(data), rays
+    return _hits(out, (count,)), rays

@@ -1,7 +1,8 @@
 """Rendering a scene file with pyrt's kernels: POV-Ray 3.7's camera and classic lighting.
 
-Per block of pixels: primary rays from ``kernels/camera.cl``; closest hits through
-``Scene.cast_rays``; then POV-Ray's classic model (povray-semantics §4) with colour math in
+Per block of image rows: camera rays made and intersected in one kernel (``scene_camera_hit``,
+in the kernels' wide precision); then, per generation of rays, ``kernels/shade.cl`` with
+POV-Ray's classic model (povray-semantics §4) with colour math in
 float32, linear (``assumed_gamma 1.0``):
 
     colour = C·ambient·ambient_light + C·emission
@@ -36,7 +37,6 @@ from .scenefile import Finish, SceneDescription
 
 MIN_ISECT_DEPTH = 1e-4    # POV-Ray configbackend.h: no hit nearer than this
 SHADOW_TOLERANCE = 1e-3   # trace.cpp: shadow hits within this of either end are ignored
-DARK_NL = 1e-10           # trace.cpp: a light with N·L below this is behind the surface
 BLOCK_PIXELS = 1 << 18    # pixels per block: progress granularity, bounded memory
 
 F32 = np.float32
@@ -107,38 +107,28 @@ def parse_aovs(names) -> tuple[str, ...]:
     return tuple(n for n in AOV_NAMES if n in names)
 
 
-class Materials:
-    """Per-geometry-id finish and pigment arrays (float32), gathered by the shading code."""
+def material_records(desc: SceneDescription) -> tuple[np.ndarray, np.ndarray]:
+    """(the (n, 19) float32 records kernels/shade.cl reads, at its M_* offsets; the (n, 3)
+    reflectivities the host adds mirror colours with), one row per geometry id."""
+    objs = desc.objects
+    n = max(len(objs), 1)
 
-    def __init__(self, desc: SceneDescription) -> None:
-        objs = desc.objects
-        n = max(len(objs), 1)
+    def rgb(values):
+        return np.array([np.broadcast_to(np.asarray(v, np.float64), 3) for v in values]
+                        or [(0, 0, 0)], F32).reshape(n, 3)
 
-        def rgb(values):
-            return np.array([np.broadcast_to(np.asarray(v, np.float64), 3) for v in values]
-                            or [(0, 0, 0)], F32).reshape(n, 3)
+    def scalar(values, empty):
+        return np.array(values or [empty], F32)
 
-        finishes: list[Finish] = [o.finish for o in objs]
-        self.pigment = rgb([o.color for o in objs])
-        self.ambient = rgb([f.ambient for f in finishes])
-        self.emission = rgb([f.emission for f in finishes])
-        self.reflection = rgb([f.reflection for f in finishes])
-        scalar = {k: np.array([getattr(f, k) for f in finishes] or [0], F32)
-                  for k in ("diffuse", "brilliance", "phong", "phong_size", "specular")}
-        self.diffuse = scalar["diffuse"]
-        self.brilliance = scalar["brilliance"]
-        self.phong = scalar["phong"]
-        self.phong_size = scalar["phong_size"]
-        self.specular = scalar["specular"]
-        self.inv_roughness = np.array([1.0 / f.roughness for f in finishes] or [1], F32)
-        self.max_reflection = self.reflection.max(axis=1)
-
-    def packed(self) -> np.ndarray:
-        """The (n, 19) float32 records kernels/shade.cl reads (its M_* offsets)."""
-        return np.ascontiguousarray(np.column_stack([
-            self.pigment, self.ambient, self.emission, self.reflection, self.diffuse,
-            self.brilliance, self.phong, self.phong_size, self.specular, self.inv_roughness,
-            self.max_reflection]).astype(F32))
+    finishes: list[Finish] = [o.finish for o in objs]
+    reflection = rgb([f.reflection for f in finishes])
+    records = np.column_stack([
+        rgb([o.color for o in objs]), rgb([f.ambient for f in finishes]),
+        rgb([f.emission for f in finishes]), reflection,
+        *(scalar([getattr(f, k) for f in finishes], 0)
+          for k in ("diffuse", "brilliance", "phong", "phong_size", "specular")),
+        scalar([1.0 / f.roughness for f in finishes], 1), reflection.max(axis=1)])
+    return np.ascontiguousarray(records, F32), reflection
 
 
 class Renderer:
@@ -154,7 +144,6 @@ class Renderer:
         self.shadow_scene = (self.scene if len(casters) == len(desc.objects)
                              else desc.build(shadow_casters_only=True))
         self.has_casters = bool(casters)
-        self.mat = Materials(desc)
         r = desc.render
         self.background = np.asarray(r.background, F32)
         self.ambient_light = np.ascontiguousarray(r.ambient_light, F32)
@@ -164,7 +153,7 @@ class Renderer:
         self.light_par = np.array([(*li.color, li.fade_distance, li.fade_power,
                                     float(li.shadowless)) for li in self.lights]
                                   or [(0,) * 6], F32).reshape(-1)
-        self.materials = self.mat.packed()
+        self.materials, self.reflection = material_records(desc)
         self._program = None
 
     # -- the image ---------------------------------------------------------------------------
@@ -203,7 +192,7 @@ class Renderer:
                                  self.dt, self.device)
         part = slice(first, first + count)
         # the camera generation shades straight into the image's rows
-        self._trace(rays, 1, np.ones(count, F32), out.stats, colour=out.beauty[part],
+        self._trace(rays, 1, np.ones(count, F32), out.stats, out.beauty[part],
                     normal=out.normal[part], hits=hits)
         out.stats.primary_rays += count
         out.alpha[part] = hits.hit
@@ -213,32 +202,28 @@ class Renderer:
 
     # -- one generation of rays -----------------------------------------------------------
     def _trace(self, rays: np.ndarray, level: int, weight: np.ndarray, stats: RenderStats,
-               colour: np.ndarray | None = None, normal: np.ndarray | None = None,
-               hits=None):
-        """Colours (n, 3) float32 of ``rays`` (n, 6) traced at ``level`` (1 = camera), into
-        ``colour`` when given (C-contiguous); ``normal`` receives the shading normals (0 on
-        a miss). ``hits``: the rays' closest hits when already known."""
+               colour: np.ndarray, normal: np.ndarray | None = None, hits=None) -> None:
+        """Shade ``rays`` (n, 6) traced at ``level`` (1 = camera) into ``colour`` (n, 3)
+        float32, C-contiguous; ``normal`` receives the shading normals (0 on a miss).
+        ``hits``: the rays' closest hits when already known."""
         if hits is None:
             hits = self.scene.cast_rays(rays=rays, tmin=MIN_ISECT_DEPTH, dtype=self.dt,
                                         device=self.device)
         n = len(rays)
-        if colour is None:
-            colour = np.empty((n, 3), F32)
         colour[:] = self.background
-        normal_out = normal
-        if normal_out is not None:
-            normal_out[:] = 0
+        if normal is not None:
+            normal[:] = 0
         idx = np.flatnonzero(hits.hit).astype(np.int32)
         m = idx.size
         if not m:
-            return colour, hits, normal_out
+            return
         geo = (rays, idx, hits.t_hit, hits.primitive_normals)
         n_l = len(self.lights)
         occluded = np.zeros(max(m * n_l, 1), np.uint8)
         if self.lights and self.has_casters:
             shadow_rays = np.empty((m * n_l, 6), self.dt)
             shadow_tmax = np.empty(m * n_l, self.dt)
-            self._kernel("shade_shadow_rays", m, [*geo], [np.uint64(m), self.light_pos,
+            self._kernel("shade_shadow_rays", m, [*geo, np.uint64(m), self.light_pos,
                          self.light_par, np.int32(n_l)], [shadow_rays, shadow_tmax])
             # empty windows (light behind the surface, shadowless light) cost the any-hit
             # kernel nothing: no compaction needed
@@ -246,29 +231,29 @@ class Renderer:
             occluded = self.shadow_scene.test_occlusions(
                 rays=shadow_rays, tmin=SHADOW_TOLERANCE, tmax=shadow_tmax, dtype=self.dt,
                 device=self.device).view(np.uint8)
-        if normal_out is None:
-            normal_out = np.empty((n, 3), F32)  # written at the hits, then dropped
+        if normal is None:
+            normal = np.empty((n, 3), F32)  # written at the hits, then dropped
         mirror = np.empty((m, 6), self.dt)
         mirror_weight = np.empty(m, F32)
         may_reflect = level < self.desc.render.max_trace_level
-        self._kernel("shade_hits", m, [*geo, hits.geometry_ids],
-                     [np.uint64(m), self.materials, self.light_pos, self.light_par,
+        self._kernel("shade_hits", m,
+                     [*geo, hits.geometry_ids, np.uint64(m), self.materials, self.light_pos, self.light_par,
                       np.int32(n_l), occluded, self.ambient_light,
                       np.ascontiguousarray(weight, F32), np.int32(may_reflect),
                       np.float32(self.desc.render.adc_bailout)],
-                     [colour, normal_out, mirror, mirror_weight])
+                     [colour, normal, mirror, mirror_weight])
         k = np.flatnonzero(mirror_weight > 0)
         if k.size:
             stats.reflected_rays += k.size
-            sub, _, _ = self._trace(mirror[k], level + 1, mirror_weight[k], stats)
+            sub = np.empty((k.size, 3), F32)
+            self._trace(mirror[k], level + 1, mirror_weight[k], stats, sub)
             ik = idx[k]
-            colour[ik] += self.mat.reflection[hits.geometry_ids[ik]] * sub
-        return colour, hits, normal
+            colour[ik] += self.reflection[hits.geometry_ids[ik]] * sub
 
-    def _kernel(self, name: str, m: int, inputs: list, scalars: list, outputs: list) -> None:
-        """Run a shade.cl kernel over ``m`` hits: array inputs, then the kernel's other
-        arguments in order (arrays among them are uploaded), then the outputs (read-write:
-        shade_hits writes only the hit entries of its full-size outputs)."""
+    def _kernel(self, name: str, m: int, args: list, outputs: list) -> None:
+        """Run a shade.cl kernel over ``m`` hits: its arguments in order (arrays are
+        uploaded), then the outputs (read-write: shade_hits writes only the hit entries of its
+        full-size outputs)."""
         cd = self.device
         if self._program is None:
             self._program = get_program(cd, "shade", self.precision)
@@ -277,8 +262,7 @@ class Renderer:
                 if isinstance(a, np.ndarray) else a
         outs = [buffers.inout_buffer(cd, o) for o in outputs]
         self._program.kernel(name)(cd.queue, (buffers.global_size(m),), (64,),
-                                   *[arg(a) for a in inputs], *[arg(a) for a in scalars],
-                                   *outs)
+                                   *[arg(a) for a in args], *outs)
         for buf, arr in zip(outs, outputs):
             buffers.read_back(cd, buf, arr)
 
