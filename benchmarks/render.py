@@ -27,7 +27,6 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
 
 from pyrt.renderer import Renderer
 from pyrt.scenefile import load_scene

@@ -30,10 +30,6 @@ class BVH:
     order: np.ndarray  # (F,) int64: reordered triangle i is original triangle order[i]
     depth: int = 1     # levels, the root's included
 
-    @property
-    def nbytes(self) -> int:
-        return self.box.nbytes + self.node.nbytes + self.order.nbytes
-
 
 def _spread(v: np.ndarray) -> np.ndarray:
     """Insert two zero bits between the low 21 bits of v (uint64)."""
@@ -73,14 +69,14 @@ def build(triangles: np.ndarray) -> BVH:
 def build_boxes(lo: np.ndarray, hi: np.ndarray, leaf_size: int = LEAF_SIZE) -> BVH:
     """The BVH of items with boxes ``lo``, ``hi`` (F, 3) float64 (F ≥ 1), sorted by the Morton
     codes of the box centres."""
-    tri_lo, tri_hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)
-    n = len(tri_lo)
-    codes = morton_codes((tri_lo + tri_hi) * 0.5)
+    lo, hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)
+    n = len(lo)
+    codes = morton_codes((lo + hi) * 0.5)
     order = np.argsort(codes, kind="stable")
     codes = codes[order]
-    tri_lo, tri_hi = tri_lo[order], tri_hi[order]
+    lo, hi = lo[order], hi[order]
 
-    # top-down, one level at a time: every node is a range [start, stop) of sorted triangles
+    # top-down, one level at a time: every node is a range [start, stop) of sorted items
     starts, stops = [np.array([0])], [np.array([n])]
     level_start, level_stop, level_id = starts[0], stops[0], np.array([0])
     count = 1
@@ -129,18 +125,9 @@ def build_boxes(lo: np.ndarray, hi: np.ndarray, leaf_size: int = LEAF_SIZE) -> B
     # leaf boxes: the leaves' ranges tile [0, n) in start order
     by_start = leaves[np.argsort(start_of[leaves], kind="stable")]
     cuts = start_of[by_start]
-    box[by_start, :3] = np.minimum.reduceat(tri_lo, cuts, axis=0)
-    box[by_start, 3:] = np.maximum.reduceat(tri_hi, cuts, axis=0)
+    box[by_start, :3] = np.minimum.reduceat(lo, cuts, axis=0)
+    box[by_start, 3:] = np.maximum.reduceat(hi, cuts, axis=0)
     for ids, left, right in reversed(inner_levels):  # deepest level first
         box[ids, :3] = np.minimum(box[left, :3], box[right, :3])
         box[ids, 3:] = np.maximum(box[left, 3:], box[right, 3:])
     return BVH(box, node.astype(np.int32), order, len(inner_levels) + 1)
-
-
-def sah_cost(bvh: BVH, c_node: float = 1.0, c_tri: float = 1.0) -> float:
-    """The surface-area-heuristic cost of the tree (relative to its root box's area)."""
-    ext = bvh.box[:, 3:] - bvh.box[:, :3]
-    area = ext[:, 0] * ext[:, 1] + ext[:, 1] * ext[:, 2] + ext[:, 2] * ext[:, 0]
-    leaf = bvh.node[:, 1] <= 0
-    cost = np.where(leaf, c_tri * -bvh.node[:, 1], c_node * 2) * area
-    return float(cost.sum() / area[0])

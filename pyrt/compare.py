@@ -40,7 +40,6 @@ def compare_results(ours, pov) -> dict:
     """The metrics of ``ours`` (OpenCL backend) against ``pov`` (POV-Ray backend), both
     RenderResults of the same size with distance, normal and geometry_id."""
     ids_a, ids_b = ours.geometry_id, pov.geometry_id
-    n = ids_a.size
     same = ids_a == ids_b
     edge = silhouette(ids_a) | silhouette(ids_b)
     bad = np.argwhere(~same)

@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .render_cli import check_size_args
+
 
 def add_parsers(sub) -> None:
     p = sub.add_parser("export", help="write a scene file as a POV-Ray 3.7 .pov file")
@@ -49,19 +51,12 @@ def add_parsers(sub) -> None:
     p.set_defaults(func=run_compare)
 
 
-def _size_args(args) -> None:
-    for name in ("width", "height"):
-        v = getattr(args, name)
-        if v is not None and not 1 <= v <= 65536:
-            raise ValueError(f"--{name} must be between 1 and 65536 pixels, got {v}")
-
-
 def run_export(args: argparse.Namespace) -> int:
     import povexport
 
     from .scenefile import load_scene
 
-    _size_args(args)
+    check_size_args(args)
     out = Path(args.output) if args.output else Path(Path(args.scene).stem + ".pov")
     if out.suffix.lower() != ".pov":
         raise ValueError(f"output {str(out)!r}: expected a .pov file")
@@ -98,7 +93,7 @@ def run_compare(args: argparse.Namespace) -> int:
     from .imageio import output_format, write_image
     from .scenefile import load_scene
 
-    _size_args(args)
+    check_size_args(args)
     if args.diff:
         output_format(args.diff)
     desc = load_scene(args.scene)

@@ -11,7 +11,7 @@ import numpy as np
 from . import buffers
 from .device import POCL_PLATFORM_NAME, ComputeDevice, get_device
 from .hits import Hits, Intersections
-from .pack import PackedScene, pack
+from .pack import TYPE_IDS, PackedScene
 from .precision import resolve_dtype
 from .programs import get_program
 from .rays import RayBatch, ray_batch
@@ -38,7 +38,7 @@ def _tile_width(shape: tuple, n_lanes: int, packed: PackedScene) -> int:
     visit fewer nodes than a row of 16 (measured +35-58 % on icospheres)."""
     if n_lanes != 16 or len(shape) < 2 or shape[-1] % 4 or shape[-2] % 4:
         return 0
-    has_bvh = bool((packed.obj_i[:, 0] == 6).any()) or int(packed.top[0]) >= 0
+    has_bvh = bool((packed.obj_i[:, 0] == TYPE_IDS["mesh"]).any()) or int(packed.top[0]) >= 0
     return int(shape[-1]) if has_bvh and shape[-1] < 2**31 else 0
 
 
@@ -67,11 +67,7 @@ class _Launch:
         # object records are kept in the kernels' `wide` type (kernels/common/math.h)
         rec_dt = np.dtype(np.float64 if self.dt == np.float64 or self.cd.has_fp64
                           else np.float32)
-        key = (scene.version, self.dt.str, rec_dt.str)
-        packed: PackedScene | None = scene._packed.get(key)
-        if packed is None:
-            packed = pack(scene.objects, self.dt, rec_dt, scene._bvh_cache)
-            scene._packed[key] = packed
+        packed = scene._pack(self.dt, rec_dt)
         self.packed = packed
         self.n_obj = len(scene)
         self.lanes = lanes(self.cd)

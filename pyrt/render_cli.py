@@ -72,6 +72,15 @@ class _Progress:
             self.bar.close()
 
 
+def check_size_args(args: argparse.Namespace) -> None:
+    """-W/-H, when given, as the renderer accepts them (the message names the flag)."""
+    from .renderer import image_size
+
+    for name in ("width", "height"):
+        if getattr(args, name) is not None:
+            image_size(f"--{name}", getattr(args, name))
+
+
 def run(args: argparse.Namespace) -> int:
     from .imageio import output_format, write_image
     from .renderer import Renderer, parse_aovs
@@ -81,10 +90,7 @@ def run(args: argparse.Namespace) -> int:
     aovs = parse_aovs(args.aov)
     out = Path(args.output) if args.output else Path(Path(args.scene).stem + ".png")
     output_format(out, aovs)
-    for name in ("width", "height"):
-        v = getattr(args, name)
-        if v is not None and not 1 <= v <= 65536:
-            raise ValueError(f"--{name} must be between 1 and 65536 pixels, got {v}")
+    check_size_args(args)
     desc = load_scene(args.scene)
     if args.timeout <= 0:
         raise ValueError(f"--timeout must be > 0 seconds, got {args.timeout}")

@@ -196,23 +196,31 @@ class Scene:
         """What the scene holds on a device for ``dtype`` queries: object, triangle (stored
         once per mesh), instance and BVH node counts, and the bytes of the packed buffers
         (records, faces, BVHs), built if needed."""
-        from .pack import pack
         from .precision import resolve_dtype
 
         dt, _ = resolve_dtype(dtype)
-        rec = np.dtype(np.float64)
-        key = (self._version, dt.str, rec.str)
-        packed = self._packed.get(key)
-        if packed is None:
-            packed = pack(self.objects, dt, rec, self._bvh_cache)
-            self._packed[key] = packed
+        packed = self._pack(dt, np.dtype(np.float64))
         n_tri = sum(len(o.params["faces"]) for o in self._objects
                     if o.kind in ("mesh", "triangle") and "instance_of" not in o.params)
         n_inst = sum("instance_of" in o.params for o in self._objects)
+        has_bvh = n_tri > 0 or int(packed.top[0]) >= 0  # else the buffers are 1-row stand-ins
         return {"objects": len(self), "triangles": n_tri, "instances": n_inst,
-                "bvh_nodes": int(len(packed.bvh_node)) if n_tri else 0,
-                "bvh_bytes": int(packed.bvh_box.nbytes + packed.bvh_node.nbytes) if n_tri else 0,
+                "bvh_nodes": int(len(packed.bvh_node)) if has_bvh else 0,
+                "bvh_bytes": int(packed.bvh_box.nbytes + packed.bvh_node.nbytes) if has_bvh
+                else 0,
                 "bytes": int(packed.nbytes)}
+
+    def _pack(self, dtype: np.dtype, record_dtype: np.dtype):
+        """The device buffers for ``dtype`` kernels with ``record_dtype`` object records,
+        built once per scene version (each mesh's BVH kept across versions)."""
+        from .pack import pack
+
+        key = (self._version, dtype.str, record_dtype.str)
+        packed = self._packed.get(key)
+        if packed is None:
+            packed = pack(self.objects, dtype, record_dtype, self._bvh_cache)
+            self._packed[key] = packed
+        return packed
 
     # -- queries -------------------------------------------------------------------------------
     def cast_rays(self, rays=None, *, origins=None, directions=None, tmin=0.0, tmax=np.inf,
