@@ -206,9 +206,12 @@ typedef struct {
     realv o_len, d_len, dd;
 } pyrt_bound_ray;
 
-PYRT_FN pyrt_bound_ray pyrt_bound_prep(pyrt_ray r)
+PYRT_FN pyrt_bound_ray pyrt_bound_prep(pyrt_ray r, int n_obj)
 {
     pyrt_bound_ray b;
+    b.o_len = b.d_len = b.dd = (realv)R(0.0);
+    if (n_obj == 1) /* never culled (pack.py) */
+        return b;
     b.dd = v3_dot(r.d, r.d);
     b.d_len = pyrt_sqrt(b.dd);
     b.o_len = v3_length(r.o);
@@ -258,14 +261,20 @@ PYRT_FN int pyrt_slots(int type)
            : (type == PYRT_CYLINDER || type == PYRT_CONE || type == PYRT_TORUS ? 4 : 2);
 }
 
-/* Object k's ray, in its frame: what every epilog starts from. */
+/* Object k's ray, in its frame: what every epilog starts from. real_ray: (ow, dw) hold a ray
+ * of `real`s (nothing to lose by starting from it in real). */
 PYRT_FN pyrt_local_ray pyrt_object_ray(wvec3 ow, wvec3 dw, __global const wide *rec, int type,
-                                       int flags)
+                                       int flags, bool real_ray)
 {
     /* planes are met in world space (plane.cl) */
     bool recentre = type != PYRT_PLANE && type != PYRT_MESH && type != PYRT_INF_CYLINDER &&
                     type != PYRT_INF_CONE;
     bool xf = (flags & PYRT_FLAG_TRANSFORM) != 0 && type != PYRT_PLANE;
+#if !PYRT_REAL_DOUBLE
+    if (real_ray && !xf && (type == PYRT_SPHERE || type == PYRT_BOX || type == PYRT_CYLINDER ||
+                type == PYRT_CONE)) /* the shapes that read only the rounded local ray */
+        return pyrt_local_real(ow, dw, pyrt_frame_uniform(rec));
+#endif
     return pyrt_local(ow, dw, pyrt_frame_uniform(rec), xf, PYRT_MASK(recentre));
 }
 
@@ -406,16 +415,16 @@ PYRT_FN void pyrt_offer_face(pyrt_best *b, realv t, int k, int f, vec2 bary, rea
  * surface=False)) only t, geom and prim are written (the others may be 1-element dummies). */
 /* Object k's crossings offered to the closest-hit search. */
 PYRT_FN void pyrt_closest_object(pyrt_best *best, int k, pyrt_ray r, wvec3 ow, wvec3 dw,
-                                 maskv valid, pyrt_bound_ray bound, __global const int *obj_i,
-                                 __global const wide *obj_r, __global const real *tri_r,
-                                 __global const real *bvh_box, __global const int *bvh_node,
-                                 __global const int *tri_face)
+                                 bool real_ray, maskv valid, pyrt_bound_ray bound,
+                                 __global const int *obj_i, __global const wide *obj_r,
+                                 __global const real *tri_r, __global const real *bvh_box,
+                                 __global const int *bvh_node, __global const int *tri_face)
 {
     int type = obj_i[4 * k], flags = obj_i[4 * k + 1];
     __global const wide *rec = pyrt_record(obj_r, k);
     if (!pyrt_may_hit_bound(rec, r, bound, best->t, valid))
         return;
-    pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags);
+    pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags, real_ray);
     if (type == PYRT_MESH) {
         vec3 inv = pyrt_slab_inverse(lr.d);
         PYRT_BVH_WALK(lr.o, inv, obj_i[4 * k + 3], valid, r.t_min, best->t, false, {
@@ -467,9 +476,10 @@ PYRT_FN void pyrt_closest_object(pyrt_best *best, int k, pyrt_ray r, wvec3 ow, w
         })                                                                                  \
     }
 
-/* The closest hit of work-item w's lanes (ray r; ow, dw: the same ray in `wide`, possibly
- * more exact than r) and its outputs; shared by scene_closest_hit and scene_camera_hit. */
-PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, __global const int *obj_i,
+/* The closest hit of work-item w's lanes (ray r; ow, dw: the same ray in `wide`, more exact
+ * than r unless real_ray) and its outputs; shared by scene_closest_hit and scene_camera_hit. */
+PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, bool real_ray,
+                          __global const int *obj_i,
                           __global const wide *obj_r, const int n_obj,
                           __global const real *tri_r, __global const real *bvh_box,
                           __global const int *bvh_node, __global const int *tri_face,
@@ -487,10 +497,10 @@ PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, __global con
     best.p = v3_zero();
     vec2 none = best.bary;
     maskv valid = pyrt_ray_valid(r);
-    pyrt_bound_ray bound = pyrt_bound_prep(r);
+    pyrt_bound_ray bound = pyrt_bound_prep(r, n_obj);
     PYRT_FOR_OBJECTS(k, r, valid, best.t, false, {
-        pyrt_closest_object(&best, k, r, ow, dw, valid, bound, obj_i, obj_r, tri_r, bvh_box,
-                            bvh_node, tri_face);
+        pyrt_closest_object(&best, k, r, ow, dw, real_ray, valid, bound, obj_i, obj_r, tri_r,
+                            bvh_box, bvh_node, tri_face);
     })
     maskv hit = best.k >= 0 && pyrt_ray_valid(r);
     /* lanes that missed take a lane that hit's object, so that the surface stage sees one
@@ -547,9 +557,9 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
 {
     size_t w = get_global_id(0);
     pyrt_ray r = PYRT_LOAD_RAYS(w);
-    pyrt_closest(w, r, w3_of(r.o), w3_of(r.d), obj_i, obj_r, n_obj, tri_r, bvh_box, bvh_node,
-                 tri_face, top, tile_w, n_rays, t_out, geom_out, prim_out, hit_out, uv_out, normal_out,
-                 front_out);
+    pyrt_closest(w, r, w3_of(r.o), w3_of(r.d), true, obj_i, obj_r, n_obj, tri_r, bvh_box,
+                 bvh_node, tri_face, top, tile_w, n_rays, t_out, geom_out, prim_out, hit_out,
+                 uv_out, normal_out, front_out);
 }
 
 /* Camera rays made here, in `wide`, then intersected: POV-Ray's pixel centres (camera.cl has
@@ -594,7 +604,7 @@ __kernel void scene_camera_hit(PYRT_SCENE_ARGS, __global const wide *frame,
     dw = w3_scale(dw, (wide)1.0 / pyrt_sqrt_w(w3_dot(dw, dw)));
     r.o = v3_of(ow);
     r.d = v3_of(dw);
-    pyrt_closest(w, r, ow, dw, obj_i, obj_r, n_obj, tri_r, bvh_box, bvh_node, tri_face, top,
+    pyrt_closest(w, r, ow, dw, false, obj_i, obj_r, n_obj, tri_r, bvh_box, bvh_node, tri_face, top,
                  tile_w, n_rays,
                  t_out, geom_out, prim_out, hit_out, uv_out, normal_out, front_out);
     PYRT_STORE_LANES(w, {
@@ -637,7 +647,7 @@ PYRT_FN idxv pyrt_tally_object(int k, pyrt_ray r, wvec3 ow, wvec3 dw, maskv acti
     idxv count = (idxv)0;
     if (!pyrt_may_hit_bound(rec, r, bound, r.t_max, active))
         return count;
-    pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags);
+    pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags, true);
     if (type == PYRT_MESH) {
         vec3 inv = pyrt_slab_inverse(lr.d);
         PYRT_BVH_WALK(lr.o, inv, obj_i[4 * k + 3], active, r.t_min, r.t_max,
@@ -669,7 +679,7 @@ PYRT_FN idxv pyrt_tally(pyrt_ray r, __global const int *obj_i, __global const wi
     /* an empty window counts nothing: such lanes drop out of the early exit (the renderer's
      * shadow rays for lights behind the surface) */
     maskv valid = pyrt_ray_valid(r) && r.t_max > r.t_min;
-    pyrt_bound_ray bound = pyrt_bound_prep(r);
+    pyrt_bound_ray bound = pyrt_bound_prep(r, n_obj);
     PYRT_FOR_OBJECTS(k, r, stop ? valid && count == 0 : valid, r.t_max,
                      stop && !pyrt_any(valid && count == 0), {
         count += pyrt_tally_object(k, r, ow, dw, stop ? valid && count == 0 : valid, bound,
@@ -730,7 +740,7 @@ __kernel void scene_list(PYRT_SCENE_ARGS, __global const long *offsets, __global
     for (int k = 0; k < n_obj; k++) {
         int type = obj_i[4 * k], flags = obj_i[4 * k + 1];
         __global const wide *rec = pyrt_record(obj_r, k);
-        pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags);
+        pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags, true);
         if (type == PYRT_MESH) {
             vec3 inv = pyrt_slab_inverse(lr.d);
             PYRT_BVH_WALK(lr.o, inv, obj_i[4 * k + 3], true, r.t_min, r.t_max, false, {

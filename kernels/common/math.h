@@ -17,10 +17,12 @@
 #define PYRT_SIGN_BIT ((PYRT_MASK_T)0x8000000000000000UL)
 #define PYRT_EXP_BITS ((PYRT_MASK_T)0x7ff0000000000000L)
 #define pyrt_sqrt1(x) __builtin_sqrt(x)
+#define pyrt_fma1(a, b, c) __builtin_fma(a, b, c)
 #else
 #define PYRT_SIGN_BIT ((PYRT_MASK_T)0x80000000U)
 #define PYRT_EXP_BITS ((PYRT_MASK_T)0x7f800000)
 #define pyrt_sqrt1(x) __builtin_sqrtf(x)
+#define pyrt_fma1(a, b, c) __builtin_fmaf(a, b, c)
 #endif
 
 PYRT_FN realv pyrt_sqrt(realv x)
@@ -70,6 +72,7 @@ PYRT_FN vec2 v2(realv u, realv v)
     return r;
 }
 PYRT_FN vec3 v3_zero(void) { return v3((realv)R(0.0), (realv)R(0.0), (realv)R(0.0)); }
+PYRT_FN vec3 v3_add(vec3 a, vec3 b) { return v3(a.x + b.x, a.y + b.y, a.z + b.z); }
 PYRT_FN vec3 v3_sub(vec3 a, vec3 b) { return v3(a.x - b.x, a.y - b.y, a.z - b.z); }
 PYRT_FN vec3 v3_neg(vec3 a) { return v3(-a.x, -a.y, -a.z); }
 PYRT_FN vec3 v3_scale(vec3 a, realv s) { return v3(a.x * s, a.y * s, a.z * s); }
@@ -180,7 +183,19 @@ PYRT_FN wvec3 w3_gather(__global const wide *base, idxv index)
               pyrt_gather_wide(base + 2, index));
 }
 
-/* a·b + c with one rounding (lane by lane, see above). */
+/* a·b + c with one rounding, in real (lane by lane, see above). */
+PYRT_FN realv pyrt_fma(realv a, realv b, realv c)
+{
+#if PYRT_LANES == 1
+    return fma(a, b, c);
+#else
+    realv r;
+    PYRT_FOR_LANES(l) r[l] = pyrt_fma1(a[l], b[l], c[l]);
+    return r;
+#endif
+}
+
+/* The same in wide. */
 PYRT_FN widev pyrt_fma_w(widev a, widev b, widev c)
 {
 #if PYRT_LANES == 1

@@ -66,6 +66,30 @@ PYRT_FN pyrt_local_ray pyrt_local(wvec3 ow, wvec3 dw, pyrt_frame f, bool xf, mas
     return lr;
 }
 
+/* pyrt_local with no transform, moving next to f.c, in real: for the shapes that read only the
+ * rounded local ray (lr.o, lr.d), and cheaper than wide in a float32 build. o − c is split
+ * exactly into hi + lo (two-sum) and hi + t0·d rounded once (fma), so the local origin is
+ * within about a unit of its own size of the exact one, as from wide. lr.ow, lr.dw: the ray
+ * as given (not shifted). */
+PYRT_FN pyrt_local_ray pyrt_local_real(wvec3 ow, wvec3 dw, pyrt_frame f)
+{
+    pyrt_local_ray lr;
+    vec3 o = v3_of(ow), d = v3_of(dw), c = v3_of(f.c);
+    vec3 hi = v3_sub(o, c);
+    vec3 back = v3_sub(hi, o);
+    vec3 lo = v3_sub(v3_sub(o, v3_sub(hi, back)), v3_add(c, back));
+    /* any t0 will do (the shift is exact up to the one rounding); the nearest point keeps o
+     * small; 1/|d|² is shared with the quadratic's a = d·d */
+    realv t0 = -v3_dot(hi, d) * (R(1.0) / v3_dot(d, d));
+    lr.t0 = t0;
+    lr.o = v3_add(v3(pyrt_fma(t0, d.x, hi.x), pyrt_fma(t0, d.y, hi.y), pyrt_fma(t0, d.z, hi.z)),
+                  lo);
+    lr.d = d;
+    lr.ow = ow;
+    lr.dw = dw;
+    return lr;
+}
+
 /* The world t of a local t: one correctly rounded sum of two reals. */
 PYRT_FN realv pyrt_world_t(pyrt_local_ray lr, realv t_local) { return lr.t0 + t_local; }
 
