@@ -15,8 +15,9 @@ PYRT_FN void sphere_crossings(pyrt_local_ray lr, __global const wide *prm, int f
                               pyrt_crossings *out)
 {
     real radius = prm[0];
-    pyrt_solve_quadratic(v3_dot(lr.d, lr.d), v3_dot(lr.d, lr.o),
-                         v3_dot(lr.o, lr.o) - radius * radius, &out->t0, &out->t1);
+    realv a = v3_dot(lr.d, lr.d);
+    pyrt_solve_quadratic_local(a, R(1.0) / a, v3_dot(lr.d, lr.o),
+                               v3_dot(lr.o, lr.o) - radius * radius, &out->t0, &out->t1);
 }
 
 /* p: the hit point relative to C. */

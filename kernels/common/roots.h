@@ -26,4 +26,18 @@ PYRT_FN void pyrt_solve_quadratic(realv a, realv h, realv c, realv *t1, realv *t
     *t2 = ok ? pyrt_max(r1, r2) : (realv)NAN;
 }
 
+/* The same for a ray already moved next to the centre of a shape of about the origin's size
+ * (pyrt_local_ray): there |h| is at most of the order of √(h² − a·c) or the roots are of the
+ * shape's size, so the textbook (−h ± √disc)/a loses no more than a rounding of the local
+ * origin, and with 1/a at hand (inv_a) nothing waits on a division after the square root. */
+PYRT_FN void pyrt_solve_quadratic_local(realv a, realv inv_a, realv h, realv c, realv *t1,
+                                        realv *t2)
+{
+    realv disc = h * h - a * c;
+    realv s = pyrt_sqrt(pyrt_max(disc, (realv)R(0.0)));
+    maskv ok = disc > R(0.0) && a != R(0.0);
+    *t1 = ok ? (-h - s) * inv_a : (realv)NAN;
+    *t2 = ok ? (-h + s) * inv_a : (realv)NAN;
+}
+
 #endif /* PYRT_ROOTS_H */
