@@ -15,7 +15,8 @@
  * root of the quadratic is polished by two Newton steps in `wide` on f(t) evaluated at the
  * root itself, which a ray almost parallel to the surface (a cone's generator, a cylinder's
  * axis) needs.
- * Record: reference point 0; parameters a.xyz, r (cylinder) or cos²θ (cone), q.xyz.
+ * Record: reference point 0; parameters a.xyz, r (cylinder) or cos²θ·|a|² (cone; its
+ * rounding error in slot 7, see infinite_cone_polish_dd), q.xyz.
  * Both: one part (0); uv = (turn around a, as a fraction in [0, 1), from pyrt_frame_from_axis's
  * e1 toward e2; signed distance along a from q). A ray parallel to a cylinder's axis (A = 0),
  * or along a cone's surface line, crosses nothing.
@@ -71,6 +72,36 @@ PYRT_FN realv infinite_polish(wvec3 o, wvec3 d, wvec3 a, widev k, int cone, real
     return pyrt_isfinite(t) && pyrt_isfinite(out) && near ? out : (realv)NAN;
 }
 
+#if PYRT_REAL_DOUBLE
+/* A float64 build's cone root t polished by two Newton steps with f evaluated in
+ * double-double (common/dd.h), from the ray as double-doubles (pyrt_local_split, the apex
+ * subtracted exactly) and cos²θ·|a|² as hi + lo (record slots 3 and 7, pack.py): a ray almost
+ * along a generator is so ill-conditioned that one unit of double in cos²θ, in the ray or in
+ * f's evaluation moves its t by up to 1e-14 relative. NaN stays NaN. */
+PYRT_FN realv infinite_cone_polish_dd(pyrt_local_ray lr, __global const wide *prm, realv t)
+{
+    wvec3 a = w3_rec(prm);
+    pyrt_dd k = dd((widev)prm[3], (widev)prm[7]);
+    pyrt_dd ox = dd_add(dd(lr.ow.x, lr.ow_lo.x), dd((widev)-prm[4], (widev)0.0));
+    pyrt_dd oy = dd_add(dd(lr.ow.y, lr.ow_lo.y), dd((widev)-prm[5], (widev)0.0));
+    pyrt_dd oz = dd_add(dd(lr.ow.z, lr.ow_lo.z), dd((widev)-prm[6], (widev)0.0));
+    pyrt_dd dx = dd(lr.dw.x, lr.dw_lo.x), dy = dd(lr.dw.y, lr.dw_lo.y);
+    pyrt_dd dz = dd(lr.dw.z, lr.dw_lo.z);
+    widev da = w3_dot(lr.dw, a);
+    for (int step = 0; step < 2; ++step) {
+        pyrt_dd px = dd_add(ox, dd_mul_w(dx, t)), py = dd_add(oy, dd_mul_w(dy, t));
+        pyrt_dd pz = dd_add(oz, dd_mul_w(dz, t));
+        pyrt_dd pa = dd_dot_w(px, py, pz, a);
+        pyrt_dd pp = dd_add(dd_add(dd_mul(px, px), dd_mul(py, py)), dd_mul(pz, pz));
+        pyrt_dd f = dd_add(dd_mul(pa, pa), dd_neg(dd_mul(k, pp)));
+        widev g = R(2.0) * (pa.hi * da - k.hi * w3_dot(w3(px.hi, py.hi, pz.hi), lr.dw));
+        widev next = t - (f.hi + f.lo) / g;
+        t = pyrt_isfinite(next) && g != R(0.0) ? next : t;
+    }
+    return t;
+}
+#endif
+
 PYRT_FN void infinite_crossings(pyrt_local_ray lr, __global const wide *prm, int cone,
                                 pyrt_crossings *out)
 {
@@ -103,6 +134,12 @@ PYRT_FN void infinite_crossings(pyrt_local_ray lr, __global const wide *prm, int
     realv t1 = ok ? pyrt_min(r1, r2) : (realv)NAN, t2 = ok ? pyrt_max(r1, r2) : (realv)NAN;
     t1 = infinite_polish(o, d, a, k, cone, t1);
     t2 = infinite_polish(o, d, a, k, cone, t2);
+#if PYRT_REAL_DOUBLE
+    if (cone) {
+        t1 = infinite_cone_polish_dd(lr, prm, t1);
+        t2 = infinite_cone_polish_dd(lr, prm, t2);
+    }
+#endif
     if (cone) { /* the nappe on the axis side, tested at the hit point (in wide) */
         t1 = pyrt_narrow(oa + pyrt_widen(t1) * da) > R(0.0) ? t1 : (realv)NAN;
         t2 = pyrt_narrow(oa + pyrt_widen(t2) * da) > R(0.0) ? t2 : (realv)NAN;

@@ -270,7 +270,10 @@ PYRT_FN pyrt_local_ray pyrt_object_ray(wvec3 ow, wvec3 dw, __global const wide *
     bool recentre = type != PYRT_PLANE && type != PYRT_MESH && type != PYRT_INF_CYLINDER &&
                     type != PYRT_INF_CONE;
     bool xf = (flags & PYRT_FLAG_TRANSFORM) != 0 && type != PYRT_PLANE;
-#if !PYRT_REAL_DOUBLE
+#if PYRT_REAL_DOUBLE
+    if (type == PYRT_INF_CONE) /* its double-double polish (infinite.cl) */
+        return pyrt_local_split(ow, dw, pyrt_frame_uniform(rec), xf);
+#else
     if (real_ray && !xf && (type == PYRT_SPHERE || type == PYRT_BOX || type == PYRT_CYLINDER ||
                 type == PYRT_CONE)) /* the shapes that read only the rounded local ray */
         return pyrt_local_real(ow, dw, pyrt_frame_uniform(rec));

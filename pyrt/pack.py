@@ -76,8 +76,13 @@ def _record(obj: Geometry) -> tuple[int, np.ndarray, list[float], bool]:
     if kind == "infinite_cylinder":  # not recentred (kernels/infinite.cl): reference 0
         return TYPE_IDS[kind], np.zeros(3), [*p["axis"], p["radius"], *p["point"]], False
     if kind == "infinite_cone":
-        cos2 = float(np.cos(np.radians(p["half_angle_deg"]))) ** 2
-        return TYPE_IDS[kind], np.zeros(3), [*p["axis"], cos2, *p["apex"]], False
+        # cos²θ·|a|² (|a| = 1 to a unit of double) in long double, split in two doubles: the
+        # float64 kernel's polish needs it to about twice double's digits (kernels/infinite.cl)
+        axis = np.asarray(p["axis"], np.longdouble)
+        k = np.cos(np.radians(np.longdouble(p["half_angle_deg"]))) ** 2 * np.dot(axis, axis)
+        k_hi = float(k)
+        return (TYPE_IDS[kind], np.zeros(3), [*p["axis"], k_hi, *p["apex"], float(k - k_hi)],
+                False)
     raise AssertionError(kind)
 
 

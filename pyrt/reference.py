@@ -197,7 +197,7 @@ def _object_crossings(obj: Geometry, o: np.ndarray, d: np.ndarray):
     elif obj.kind in ("infinite_cylinder", "infinite_cone"):
         # in a frame whose z is the axis: x² + y² = r², or x² + y² = tan²θ·z² with z > 0
         origin = p["point"] if obj.kind == "infinite_cylinder" else p["apex"]
-        frame = _frame(p["axis"]).astype(LD)
+        frame = _frame(p["axis"].astype(LD))  # the axis's own direction, to long double
         lo, ld = (o - origin.astype(LD)) @ frame.T, d @ frame.T
         if obj.kind == "infinite_cylinder":
             r = LD(p["radius"])
@@ -205,7 +205,7 @@ def _object_crossings(obj: Geometry, o: np.ndarray, d: np.ndarray):
             b = 2 * (lo[:, 0] * ld[:, 0] + lo[:, 1] * ld[:, 1])
             c = lo[:, 0] ** 2 + lo[:, 1] ** 2 - r * r
         else:
-            k = LD(np.tan(np.radians(p["half_angle_deg"]))) ** 2
+            k = np.tan(np.radians(LD(p["half_angle_deg"]))) ** 2  # to long double's digits
             a = ld[:, 0] ** 2 + ld[:, 1] ** 2 - k * ld[:, 2] ** 2
             b = 2 * (lo[:, 0] * ld[:, 0] + lo[:, 1] * ld[:, 1] - k * lo[:, 2] * ld[:, 2])
             c = lo[:, 0] ** 2 + lo[:, 1] ** 2 - k * lo[:, 2] ** 2

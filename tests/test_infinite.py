@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 
+import mpmath
 import numpy as np
 import pytest
 
@@ -83,6 +84,65 @@ def test_origins_at_the_apex(dtype, rng):
     assert np.all(out == 0)  # from the apex the rays run along or away from the surface...
     h = s.cast_rays(origins=[0, 1, 0], directions=d, tmin=1e-9, dtype=dtype)
     assert not h.hit.any()
+
+
+def _cone_t_exact(apex, axis, angle_deg, o, d):
+    """The nearest crossing t > 0 of the ray o + t·d with the cone's nappe, from the exact
+    double inputs in 60-digit arithmetic (mpmath): the roots of the quadratic in closed form,
+    which at this precision needs no care."""
+    with mpmath.workdps(60):
+        return _cone_t_mp(mpmath.mp, apex, axis, angle_deg, o, d)
+
+
+def _cone_t_mp(mp, apex, axis, angle_deg, o, d):
+    q, u, o, d = ([mp.mpf(float(x)) for x in v] for v in (apex, axis, o, d))
+    cos2 = mp.cos(mp.radians(mp.mpf(angle_deg))) ** 2
+    p = [oi - qi for oi, qi in zip(o, q)]
+
+    def dot(x, y):
+        return sum(xi * yi for xi, yi in zip(x, y))
+    uu = dot(u, u)
+    da, pa = dot(d, u), dot(p, u)
+    a = da * da - cos2 * uu * dot(d, d)
+    h = da * pa - cos2 * uu * dot(d, p)
+    c = pa * pa - cos2 * uu * dot(p, p)
+    disc = h * h - a * c
+    if disc <= 0:
+        return math.inf
+    roots = sorted(((-h - mp.sqrt(disc)) / a, (-h + mp.sqrt(disc)) / a))
+    for t in roots:
+        if t > 0 and pa + t * da > 0:  # the nappe the axis points into
+            return float(t)
+    return math.inf
+
+
+def test_float64_cone_near_its_generators_matches_60_digits(rng):
+    """Rays that meet the cone almost along a surface line, where a unit of double in cos²θ,
+    in the ray or in the implicit function moves t by up to 1e-14 relative (the float64 kernel
+    polishes in double-double, kernels/infinite.cl): t within 4e-16 of the exact crossing, and
+    the long-double reference (the random-ray tests' oracle, rounded to double) within 1e-15."""
+    from pyrt import reference as ref
+    apex, axis, angle = np.array([0.0, -0.8, 0.1]), np.array([0.1, 1.0, -0.2]), 35.0
+    s = pyrt.Scene()
+    s.add_infinite_cone(apex, axis, angle)
+    unit = s.objects[0].params["axis"]  # the stored (normalised) axis defines the shape
+    # origins 20-100 away along a generator, aimed back along it with a small tilt
+    e1 = np.cross(unit, [1.0, 0.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    phi = rng.uniform(0, 2 * np.pi, 60)
+    side = np.cos(phi)[:, None] * e1 + np.sin(phi)[:, None] * np.cross(unit, e1)
+    g = np.cos(np.radians(angle)) * unit + np.sin(np.radians(angle)) * side  # generators
+    dist = rng.uniform(20, 100, 60)[:, None]
+    o = apex + dist * g + rng.normal(scale=0.05, size=(60, 3))
+    d = -g + rng.normal(scale=1e-3, size=(60, 3))
+    exact = np.array([_cone_t_exact(apex, unit, angle, oi, di) for oi, di in zip(o, d)])
+    hit = np.isfinite(exact)
+    assert hit.sum() >= 20
+    got = s.cast_rays(origins=o, directions=d, dtype=np.float64).t_hit
+    np.testing.assert_array_equal(np.isfinite(got), hit)
+    assert np.max(np.abs(got[hit] - exact[hit]) / exact[hit]) <= 4e-16
+    t_ref = ref.closest(ref.crossings(s.objects, o, d), len(o))[0]
+    assert np.max(np.abs(t_ref[hit] - exact[hit]) / exact[hit]) <= 1e-15
 
 
 @pytest.mark.parametrize(("call", "match"), [

@@ -12,19 +12,9 @@ from pyrt import reference as ref
 from scenes_for_tests import KINDS, TRANSFORM, octahedron, random_rays, single
 
 
-# (precision, kind) pairs that miss the issue's accuracy bound, as strict xfails: the float64
-# infinite cone's 99.9th percentile is 8e-14–1.2e-13 (target 1e-14) for rays that meet it far
-# from its apex nearly along a surface line, a conditioning that double arithmetic at the hit
-# point cannot beat (the reference needs long double and Newton steps there).
-NOT_YET_AT_TARGET: set = {("float64", "infinite_cone")}
-
-
 @pytest.mark.parametrize("transformed", [False, True], ids=["plain", "transformed"])
 @pytest.mark.parametrize("kind", KINDS)
-def test_random_rays_match_reference(kind, transformed, dtype, cd, request):
-    if (np.dtype(dtype).name, kind) in NOT_YET_AT_TARGET:
-        request.applymarker(pytest.mark.xfail(strict=True, reason="issue 3 accuracy target "
-                                              "not reached yet (see NOT_YET_AT_TARGET)"))
+def test_random_rays_match_reference(kind, transformed, dtype, cd):
     rng = np.random.default_rng(zlib.crc32(f"{kind}-{transformed}".encode()))
     scene = single(kind, TRANSFORM if transformed else None)
     o, d = random_rays(rng, 4000)

@@ -7,6 +7,7 @@
 #ifndef PYRT_RAY_H
 #define PYRT_RAY_H
 
+#include "common/dd.h"
 #include "common/vec.h"
 
 typedef struct {
@@ -38,6 +39,7 @@ typedef struct {
     vec3 d;
     wvec3 ow;
     wvec3 dw;
+    wvec3 ow_lo, dw_lo; /* what rounding ow and dw left out (pyrt_local_split; otherwise 0) */
     realv t0; /* a real, so that t0 + t_local rounds once, in real */
 } pyrt_local_ray;
 
@@ -61,6 +63,7 @@ PYRT_FN pyrt_local_ray pyrt_local(wvec3 ow, wvec3 dw, pyrt_frame f, bool xf, mas
     lr.t0 = t0;
     lr.ow = w3_sub(w3_madd(ow, pyrt_widen(t0), dw), c);
     lr.dw = dw;
+    lr.ow_lo = lr.dw_lo = w3((widev)0.0, (widev)0.0, (widev)0.0);
     lr.o = v3_of(lr.ow);
     lr.d = d;
     return lr;
@@ -87,6 +90,29 @@ PYRT_FN pyrt_local_ray pyrt_local_real(wvec3 ow, wvec3 dw, pyrt_frame f)
     lr.d = d;
     lr.ow = ow;
     lr.dw = dw;
+    lr.ow_lo = lr.dw_lo = w3((widev)0.0, (widev)0.0, (widev)0.0);
+    return lr;
+}
+
+/* pyrt_local with no shift and, with xf, the transformed ray as double-doubles (common/dd.h):
+ * lr.ow + lr.ow_lo and lr.dw + lr.dw_lo are f's map of the world ray to about twice wide's
+ * digits, for the float64 build's infinite cone (infinite.cl). */
+PYRT_FN pyrt_local_ray pyrt_local_split(wvec3 ow, wvec3 dw, pyrt_frame f, bool xf)
+{
+    pyrt_local_ray lr = pyrt_local(ow, dw, f, false, PYRT_MASK(false));
+    if (xf) {
+        widev zero = (widev)0.0;
+        pyrt_dd ox = dd_affine_row(f.r0, ow, f.t.x), oy = dd_affine_row(f.r1, ow, f.t.y),
+                oz = dd_affine_row(f.r2, ow, f.t.z);
+        pyrt_dd dx = dd_affine_row(f.r0, dw, zero), dy = dd_affine_row(f.r1, dw, zero),
+                dz = dd_affine_row(f.r2, dw, zero);
+        lr.ow = w3(ox.hi, oy.hi, oz.hi);
+        lr.ow_lo = w3(ox.lo, oy.lo, oz.lo);
+        lr.dw = w3(dx.hi, dy.hi, dz.hi);
+        lr.dw_lo = w3(dx.lo, dy.lo, dz.lo);
+        lr.o = v3_of(lr.ow);
+        lr.d = v3_of(lr.dw);
+    }
     return lr;
 }
 
