@@ -20,7 +20,7 @@
  *                     at PYRT_BOUND a world-space sphere holding the object (pack.py)
  *   tri_r             (F, 9) reals: the vertices a, b, c of every mesh face, in its mesh's space,
  *                     each mesh's faces in its BVH's order
- *   bvh_box, bvh_node every mesh's BVH (triangle.cl); obj_i[4k + 2] is mesh k's first face
+ *   bvh               every mesh's BVH nodes (triangle.cl); obj_i[4k + 2] is mesh k's first face
  *                     and obj_i[4k + 3] its root node
  *   tri_face          (F) int: face f's index within its mesh (the primitive id)
  *   top               int: the top-level BVH root (−1: none, objects are looped over in
@@ -67,7 +67,7 @@
     __global const real *t_min_buf, const uint tmin_stride,                                  \
     __global const real *t_max_buf, const uint tmax_stride,                                  \
     __global const int *obj_i, __global const wide *obj_r, const int n_obj,                  \
-    __global const real *tri_r, __global const real *bvh_box, __global const int *bvh_node,  \
+    __global const real *tri_r, __global const real *bvh,                                   \
     __global const int *tri_face, __global const int *top, const uint tile_w,               \
     const ulong n_rays
 
@@ -420,8 +420,8 @@ PYRT_FN void pyrt_offer_face(pyrt_best *b, realv t, int k, int f, vec2 bary, rea
 PYRT_FN void pyrt_closest_object(pyrt_best *best, int k, pyrt_ray r, wvec3 ow, wvec3 dw,
                                  bool real_ray, maskv valid, pyrt_bound_ray bound,
                                  __global const int *obj_i, __global const wide *obj_r,
-                                 __global const real *tri_r, __global const real *bvh_box,
-                                 __global const int *bvh_node, __global const int *tri_face)
+                                 __global const real *tri_r, __global const real *bvh,
+                                 __global const int *tri_face)
 {
     int type = obj_i[4 * k], flags = obj_i[4 * k + 1];
     __global const wide *rec = pyrt_record(obj_r, k);
@@ -484,8 +484,8 @@ PYRT_FN void pyrt_closest_object(pyrt_best *best, int k, pyrt_ray r, wvec3 ow, w
 PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, bool real_ray,
                           __global const int *obj_i,
                           __global const wide *obj_r, const int n_obj,
-                          __global const real *tri_r, __global const real *bvh_box,
-                          __global const int *bvh_node, __global const int *tri_face,
+                          __global const real *tri_r, __global const real *bvh,
+                          __global const int *tri_face,
                           __global const int *top, const uint tile_w, const ulong n_rays,
                           __global real *t_out,
                           __global int *geom_out, __global int *prim_out,
@@ -503,7 +503,7 @@ PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, bool real_ra
     pyrt_bound_ray bound = pyrt_bound_prep(r, n_obj);
     PYRT_FOR_OBJECTS(k, r, valid, best.t, false, {
         pyrt_closest_object(&best, k, r, ow, dw, real_ray, valid, bound, obj_i, obj_r, tri_r,
-                            bvh_box, bvh_node, tri_face);
+                            bvh, tri_face);
     })
     maskv hit = best.k >= 0 && pyrt_ray_valid(r);
     /* lanes that missed take a lane that hit's object, so that the surface stage sees one
@@ -560,9 +560,9 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
 {
     size_t w = get_global_id(0);
     pyrt_ray r = PYRT_LOAD_RAYS(w);
-    pyrt_closest(w, r, w3_of(r.o), w3_of(r.d), true, obj_i, obj_r, n_obj, tri_r, bvh_box,
-                 bvh_node, tri_face, top, tile_w, n_rays, t_out, geom_out, prim_out, hit_out,
-                 uv_out, normal_out, front_out);
+    pyrt_closest(w, r, w3_of(r.o), w3_of(r.d), true, obj_i, obj_r, n_obj, tri_r, bvh, tri_face,
+                 top, tile_w, n_rays, t_out, geom_out, prim_out, hit_out, uv_out, normal_out,
+                 front_out);
 }
 
 /* Camera rays made here, in `wide`, then intersected: POV-Ray's pixel centres (camera.cl has
@@ -607,7 +607,7 @@ __kernel void scene_camera_hit(PYRT_SCENE_ARGS, __global const wide *frame,
     dw = w3_scale(dw, (wide)1.0 / pyrt_sqrt_w(w3_dot(dw, dw)));
     r.o = v3_of(ow);
     r.d = v3_of(dw);
-    pyrt_closest(w, r, ow, dw, false, obj_i, obj_r, n_obj, tri_r, bvh_box, bvh_node, tri_face, top,
+    pyrt_closest(w, r, ow, dw, false, obj_i, obj_r, n_obj, tri_r, bvh, tri_face, top,
                  tile_w, n_rays,
                  t_out, geom_out, prim_out, hit_out, uv_out, normal_out, front_out);
     PYRT_STORE_LANES(w, {
@@ -642,8 +642,7 @@ PYRT_FN idxv pyrt_in_window(realv t, realv t_min, realv t_max)
 PYRT_FN idxv pyrt_tally_object(int k, pyrt_ray r, wvec3 ow, wvec3 dw, maskv active,
                                pyrt_bound_ray bound, __global const int *obj_i,
                                __global const wide *obj_r, __global const real *tri_r,
-                               __global const real *bvh_box, __global const int *bvh_node,
-                               bool stop)
+                               __global const real *bvh, bool stop)
 {
     int type = obj_i[4 * k], flags = obj_i[4 * k + 1];
     __global const wide *rec = pyrt_record(obj_r, k);
@@ -674,8 +673,8 @@ PYRT_FN idxv pyrt_tally_object(int k, pyrt_ray r, wvec3 ow, wvec3 dw, maskv acti
 }
 
 PYRT_FN idxv pyrt_tally(pyrt_ray r, __global const int *obj_i, __global const wide *obj_r,
-                        int n_obj, __global const real *tri_r, __global const real *bvh_box,
-                        __global const int *bvh_node, __global const int *top, bool stop)
+                        int n_obj, __global const real *tri_r, __global const real *bvh,
+                        __global const int *top, bool stop)
 {
     wvec3 ow = w3_of(r.o), dw = w3_of(r.d);
     idxv count = (idxv)0;
@@ -686,7 +685,7 @@ PYRT_FN idxv pyrt_tally(pyrt_ray r, __global const int *obj_i, __global const wi
     PYRT_FOR_OBJECTS(k, r, stop ? valid && count == 0 : valid, r.t_max,
                      stop && !pyrt_any(valid && count == 0), {
         count += pyrt_tally_object(k, r, ow, dw, stop ? valid && count == 0 : valid, bound,
-                                   obj_i, obj_r, tri_r, bvh_box, bvh_node, stop);
+                                   obj_i, obj_r, tri_r, bvh, stop);
     })
     return valid ? count : (idxv)0;
 }
@@ -695,8 +694,7 @@ PYRT_FN idxv pyrt_tally(pyrt_ray r, __global const int *obj_i, __global const wi
 __kernel void scene_any_hit(PYRT_SCENE_ARGS, __global uchar *occluded_out)
 {
     size_t w = get_global_id(0);
-    idxv count = pyrt_tally(PYRT_LOAD_RAYS(w), obj_i, obj_r, n_obj, tri_r, bvh_box, bvh_node,
-                             top, true);
+    idxv count = pyrt_tally(PYRT_LOAD_RAYS(w), obj_i, obj_r, n_obj, tri_r, bvh, top, true);
     PYRT_STORE_LANES(w, { occluded_out[i] = PYRT_AT(count) > 0 ? 1 : 0; },
                      { pyrt_store_uchar_block(count > 0 ? (idxv)1 : (idxv)0, occluded_out + i0); })
 }
@@ -705,8 +703,7 @@ __kernel void scene_any_hit(PYRT_SCENE_ARGS, __global uchar *occluded_out)
 __kernel void scene_count(PYRT_SCENE_ARGS, __global int *count_out)
 {
     size_t w = get_global_id(0);
-    idxv count = pyrt_tally(PYRT_LOAD_RAYS(w), obj_i, obj_r, n_obj, tri_r, bvh_box, bvh_node,
-                             top, false);
+    idxv count = pyrt_tally(PYRT_LOAD_RAYS(w), obj_i, obj_r, n_obj, tri_r, bvh, top, false);
     PYRT_STORE_LANES(w, { count_out[i] = (int)PYRT_AT(count); },
                      { pyrt_store_int_block(count, count_out + i0); })
 }

@@ -69,13 +69,32 @@ PYRT_FN vec3 triangle_normal(vec3 a, vec3 b, vec3 c)
 }
 
 /* ---- meshes: a BVH per mesh (pyrt/bvh.py builds it; pack.py places it) ------------------
- * Node k: box bvh_box[6k .. 6k+5] = lo xyz, hi xyz (real, widened on the host by a few ulps so
- * that rounding never loses a triangle), bvh_node[2k], bvh_node[2k+1] = (a, b): an inner node
- * has children a and b (b > 0); a leaf holds the −b triangles a, a + 1, … of tri_r. Indices
- * are global (all meshes share the buffers). The traversal is uniform over the work-item's
- * lanes (a packet): a node is visited when any active lane's ray meets its box within that
- * lane's current window, nearer child first. */
+ * Node k: the 8 reals bvh[8k .. 8k+7] (pack.node_records): its box, lo xyz and hi xyz (widened
+ * on the host by a few ulps so that rounding never loses a triangle), then (a, b), two ints in
+ * the bits of the last two reals: an inner node has children a and b = a + 1 (b > 0); a leaf
+ * holds the −b triangles a, a + 1, … of tri_r. A node's box and children share a cache line
+ * (two for doubles), so the walk waits for memory once per level, when it reads the children's
+ * boxes; their own children come with them. Indices are global (all meshes share the buffers).
+ * The traversal is uniform over the work-item's lanes (a packet): a node is visited when any
+ * active lane's ray meets its box within that lane's current window, nearer child first. */
 #define PYRT_BVH_STACK 128
+#define PYRT_NODE_REALS 8
+
+PYRT_FN __global const real *pyrt_node(__global const real *bvh, int k)
+{
+    return bvh + PYRT_NODE_REALS * (size_t)k;
+}
+
+/* Child j (0: a, 1: b) of the node whose record starts at n: an int in a real's bits (an
+ * int64 per double). */
+PYRT_FN int pyrt_node_child(__global const real *n, int j)
+{
+#if PYRT_REAL_DOUBLE
+    return (int)as_long(n[6 + j]);
+#else
+    return as_int(n[6 + j]);
+#endif
+}
 
 /* 1/d with zero components mapped to a large finite value of their sign: slab distances then
  * stay finite, never 0·inf = NaN, for rays parallel to a box face. */
@@ -112,12 +131,12 @@ PYRT_FN maskv pyrt_box_hit(__global const real *b, vec3 o, vec3 inv, realv t_lo,
         int pyrt_stack[PYRT_BVH_STACK];                                                     \
         int pyrt_sp = 0;                                                                    \
         realv pyrt_entry;                                                                   \
-        int pyrt_cur = pyrt_any((ACTIVE) && pyrt_box_hit(bvh_box + 6 * (size_t)(ROOT), (O),  \
-                                                         (INV), (T_LO), (T_HI),             \
-                                                         &pyrt_entry))                      \
+        int pyrt_cur = pyrt_any((ACTIVE) && pyrt_box_hit(pyrt_node(bvh, (ROOT)), (O), (INV),  \
+                                                         (T_LO), (T_HI), &pyrt_entry))      \
                            ? (ROOT) : -1;                                                   \
         while (pyrt_cur >= 0) {                                                             \
-            int pyrt_a = bvh_node[2 * pyrt_cur], pyrt_b = bvh_node[2 * pyrt_cur + 1];        \
+            __global const real *pyrt_n = pyrt_node(bvh, pyrt_cur);                         \
+            int pyrt_a = pyrt_node_child(pyrt_n, 0), pyrt_b = pyrt_node_child(pyrt_n, 1);   \
             if (pyrt_b <= 0) {                                                              \
                 int pyrt_f0 = pyrt_a, pyrt_f1 = pyrt_a - pyrt_b;                            \
                 __VA_ARGS__                                                                 \
@@ -127,9 +146,9 @@ PYRT_FN maskv pyrt_box_hit(__global const real *b, vec3 o, vec3 inv, realv t_lo,
                 continue;                                                                   \
             }                                                                               \
             realv pyrt_ea, pyrt_eb;                                                         \
-            maskv pyrt_ha = (ACTIVE) && pyrt_box_hit(bvh_box + 6 * (size_t)pyrt_a, (O), (INV), \
+            maskv pyrt_ha = (ACTIVE) && pyrt_box_hit(pyrt_node(bvh, pyrt_a), (O), (INV),    \
                                                      (T_LO), (T_HI), &pyrt_ea);             \
-            maskv pyrt_hb = (ACTIVE) && pyrt_box_hit(bvh_box + 6 * (size_t)pyrt_b, (O), (INV), \
+            maskv pyrt_hb = (ACTIVE) && pyrt_box_hit(pyrt_node(bvh, pyrt_b), (O), (INV),    \
                                                      (T_LO), (T_HI), &pyrt_eb);             \
             bool pyrt_ga = pyrt_any(pyrt_ha), pyrt_gb = pyrt_any(pyrt_hb);                  \
             if (pyrt_ga && pyrt_gb) {                                                       \

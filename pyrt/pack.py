@@ -33,15 +33,15 @@ class PackedScene:
     obj_r: np.ndarray   # (M, 28) wide: object_from_world 3x4, reference point, parameters
     tri_r: np.ndarray   # (F, 9) real: a, b, c (at least one row: OpenCL has no empty buffers),
                         # each mesh's faces in its BVH's order
-    bvh_box: np.ndarray   # (N, 6) real: every mesh's BVH nodes, lo xyz, hi xyz
-    bvh_node: np.ndarray  # (N, 2) int32: children (a, b > 0) or leaf (first face, −count)
+    bvh: np.ndarray       # (N, 8) real: every mesh's (and the top level's) BVH nodes, see
+                          # node_records
     tri_face: np.ndarray  # (F,) int32: each face's index within its mesh
     top: np.ndarray       # int32: top-level root (−1: none), unbounded count and ids, leaf ids
 
     @property
     def nbytes(self) -> int:
-        return sum(a.nbytes for a in (self.obj_i, self.obj_r, self.tri_r, self.bvh_box,
-                                      self.bvh_node, self.tri_face, self.top))
+        return sum(a.nbytes for a in (self.obj_i, self.obj_r, self.tri_r, self.bvh,
+                                      self.tri_face, self.top))
 
 
 def _record(obj: Geometry) -> tuple[int, np.ndarray, list[float], bool]:
@@ -84,6 +84,17 @@ def _record(obj: Geometry) -> tuple[int, np.ndarray, list[float], bool]:
         return (TYPE_IDS[kind], np.zeros(3), [*p["axis"], k_hi, *p["apex"], float(k - k_hi)],
                 False)
     raise AssertionError(kind)
+
+
+def node_records(box: np.ndarray, node: np.ndarray, dtype) -> np.ndarray:
+    """The kernels' BVH nodes (kernels/triangle.cl) from boxes (N, 6) and children (N, 2) int:
+    per node 8 ``dtype`` reals, the box (lo xyz, hi xyz) and the two child ints in the bits of
+    the last two (an int64 per double), so that a node's box and children share a cache line."""
+    dtype = np.dtype(dtype)
+    rec = np.zeros((len(box), 8), dtype)
+    rec[:, :6] = box
+    rec.view(np.int32 if dtype == np.float32 else np.int64)[:, 6:] = node
+    return rec
 
 
 def _object_bound(obj: Geometry) -> tuple[np.ndarray, float] | None:
@@ -228,7 +239,7 @@ def pack(objects: tuple[Geometry, ...], dtype, record_dtype,
                     cache[key] = (obj, (tri, face_ids, box, node))
             obj_i[k] = [TYPE_IDS["mesh"], flags, n_tri, n_node]
             placed[k] = (n_tri, n_node)
-            # global indices: leaves point into tri_r, inner nodes into bvh_node
+            # global indices: leaves point into tri_r, inner nodes into the node records
             inner = node[:, 1] > 0
             node = node.astype(np.int64)
             node[inner] += n_node
@@ -258,11 +269,10 @@ def pack(objects: tuple[Geometry, ...], dtype, record_dtype,
     tri_r = (np.concatenate([t.astype(dtype, copy=False) for t in triangles]) if n_tri
              else np.zeros((1, 9)))
     tri_face = np.concatenate(faces_of) if n_tri else np.zeros(1, np.int32)
-    bvh_box = np.concatenate(boxes) if n_node else np.zeros((1, 6), dtype)
-    bvh_node = np.concatenate(nodes) if n_node else np.zeros((1, 2), np.int32)
+    bvh = node_records(np.concatenate(boxes) if n_node else np.zeros((1, 6)),
+                       np.concatenate(nodes) if n_node else np.zeros((1, 2), np.int32), dtype)
     return PackedScene(obj_i, np.ascontiguousarray(obj_r, dtype=record_dtype),
                        np.ascontiguousarray(tri_r, dtype=dtype),
-                       np.ascontiguousarray(bvh_box, dtype=dtype),
-                       np.ascontiguousarray(bvh_node, dtype=np.int32),
+                       bvh,
                        np.ascontiguousarray(tri_face, dtype=np.int32),
                        np.ascontiguousarray(top, dtype=np.int32))

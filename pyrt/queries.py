@@ -77,8 +77,7 @@ class _Launch:
                            (packed.obj_i, packed.obj_r)]
         self.use_tiles(_tile_width(self.batch.shape, self.lanes, packed))
         self.mesh_bufs = [buffers.input_buffer(self.cd, a) for a in
-                          (packed.tri_r, packed.bvh_box, packed.bvh_node, packed.tri_face,
-                           packed.top)]
+                          (packed.tri_r, packed.bvh, packed.tri_face, packed.top)]
 
     def use_tiles(self, width: int) -> None:
         """4x4-tile packets over rows of ``width`` rays (0: none); chunks become whole 4-row

@@ -205,9 +205,8 @@ class Scene:
         n_inst = sum("instance_of" in o.params for o in self._objects)
         has_bvh = n_tri > 0 or int(packed.top[0]) >= 0  # else the buffers are 1-row stand-ins
         return {"objects": len(self), "triangles": n_tri, "instances": n_inst,
-                "bvh_nodes": int(len(packed.bvh_node)) if has_bvh else 0,
-                "bvh_bytes": int(packed.bvh_box.nbytes + packed.bvh_node.nbytes) if has_bvh
-                else 0,
+                "bvh_nodes": int(len(packed.bvh)) if has_bvh else 0,
+                "bvh_bytes": int(packed.bvh.nbytes) if has_bvh else 0,
                 "bytes": int(packed.nbytes)}
 
     def _pack(self, dtype: np.dtype, record_dtype: np.dtype):
