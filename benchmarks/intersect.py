@@ -81,9 +81,9 @@ def pyrt_rates(scene, o, d, repeat, surface: bool = True):
     return median_rate(launch, len(o), repeat), median_rate(e2e, len(o), repeat)
 
 
-def interleaved_rates(workloads: dict, n: int, repeat: int) -> dict:
-    """Mrays/s of each callable, timed in turns (one call of each per round, `repeat` rounds
-    after a warm-up round), so that the machine's drift hits them all alike."""
+def interleaved_times(workloads: dict, repeat: int) -> dict:
+    """Seconds of each callable per round, timed in turns (one call of each per round,
+    `repeat` rounds after a warm-up round), so that the machine's drift hits them all alike."""
     for fn in workloads.values():
         fn()
     times: dict = {name: [] for name in workloads}
@@ -92,7 +92,19 @@ def interleaved_rates(workloads: dict, n: int, repeat: int) -> dict:
             start = time.perf_counter()
             fn()
             times[name].append(time.perf_counter() - start)
+    return times
+
+
+def interleaved_rates(workloads: dict, n: int, repeat: int, times: dict | None = None) -> dict:
+    """Mrays/s of each callable (medians of interleaved_times, or of `times` given)."""
+    times = interleaved_times(workloads, repeat) if times is None else times
     return {name: n / float(np.median(t)) / 1e6 for name, t in times.items()}
+
+
+def paired_ratio(times: dict, fast: str, slow: str) -> float:
+    """The median over rounds of slow's time / fast's time in the same round: fast's speed as
+    a fraction of slow's, with the drift between rounds cancelled."""
+    return float(np.median(np.asarray(times[slow]) / np.asarray(times[fast])))
 
 
 def numpy_reference_rate(scene, o, d, repeat):
@@ -194,18 +206,19 @@ def main(argv=None) -> None:
     print("\nsphere, same rays, every workload timed in turns; 't,ids' is "
           "cast_rays(surface=False), 'e2e' allocates fresh outputs:")
     print(f"{'dtype':7} " + " ".join(f"{c:>{max(7, len(c))}}" for c in COLUMNS))
-    f32 = {}
+    f32, f32_times = {}, {}
     for name, (scene, o, d) in sphere.items():
         full_k, full_e = pyrt_workloads(scene, o, d)
         lean_k, lean_e = pyrt_workloads(scene, o, d, surface=False)
         work = {"kernel": full_k, "e2e": full_e, "t,ids kernel": lean_k, "t,ids e2e": lean_e,
                 **numba_workloads(o, d), "numpy f32 t": numpy_lean_sphere(o, d),
                 "streaming": streaming(o, d), "streaming ids": streaming(o, d, ids_only=True)}
-        r = interleaved_rates(work, len(o), repeat)
+        times = interleaved_times(work, max(repeat, 9))
+        r = interleaved_rates(work, len(o), repeat, times)
         print(f"{name:7} " + " ".join(f"{r.get(c, float('nan')):>{max(7, len(c))}.1f}"
                                       for c in COLUMNS), flush=True)
         if name == "float32":
-            f32 = r
+            f32, f32_times = r, times
     r = f32
     print("\nissue 3 targets (sphere, float32), like for like:")
     if "numba t" in r:
@@ -219,10 +232,11 @@ def main(argv=None) -> None:
               f"{r['e2e'] / r['numba hits e2e']:.2f}x ({verdict(r['e2e'] >= r['numba hits e2e'])})")
     else:
         print("  numba: not installed (pip install 'pyrt-opencl[bench]'); numba ratios skipped")
-    print(f"  kernel >= 0.7x its streaming ceiling (the same bytes in and out): every output "
-          f"{r['kernel'] / r['streaming']:.2f}x ({verdict(r['kernel'] >= 0.7 * r['streaming'])})"
-          f"; t and ids {r['t,ids kernel'] / r['streaming ids']:.2f}x "
-          f"({verdict(r['t,ids kernel'] >= 0.7 * r['streaming ids'])})")
+    full = paired_ratio(f32_times, "kernel", "streaming")
+    lean = paired_ratio(f32_times, "t,ids kernel", "streaming ids")
+    print(f"  kernel >= 0.7x its streaming ceiling (the same bytes in and out; median of the "
+          f"per-round ratios): every output {full:.2f}x ({verdict(full >= 0.7)}); t and ids "
+          f"{lean:.2f}x ({verdict(lean >= 0.7)})")
     print(f"  every primitive >= 5x the numpy reference: worst {worst_ref_ratio:.0f}x "
           f"({verdict(worst_ref_ratio >= 5)})")
     from . import torus  # the torus section of issue 4, side by side in the same run

@@ -274,8 +274,9 @@ PYRT_FN pyrt_local_ray pyrt_object_ray(wvec3 ow, wvec3 dw, __global const wide *
     if (type == PYRT_INF_CONE) /* its double-double polish (infinite.cl) */
         return pyrt_local_split(ow, dw, pyrt_frame_uniform(rec), xf);
 #else
+    /* the shapes whose crossings read only the rounded local ray (lr.o, lr.d) */
     if (real_ray && !xf && (type == PYRT_SPHERE || type == PYRT_BOX || type == PYRT_CYLINDER ||
-                type == PYRT_CONE)) /* the shapes that read only the rounded local ray */
+                            type == PYRT_CONE || type == PYRT_TORUS))
         return pyrt_local_real(ow, dw, pyrt_frame_uniform(rec));
 #endif
     return pyrt_local(ow, dw, pyrt_frame_uniform(rec), xf, PYRT_MASK(recentre));

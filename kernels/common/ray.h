@@ -58,8 +58,9 @@ PYRT_FN pyrt_local_ray pyrt_local(wvec3 ow, wvec3 dw, pyrt_frame f, bool xf, mas
     vec3 o = v3_of(ow), d = v3_of(dw);
     /* without rc, c·0 = 0 exactly (the mask cannot select wide lanes in a float32 build) */
     wvec3 c = w3_scale(f.c, pyrt_widen(rc ? (realv)R(1.0) : (realv)R(0.0)));
-    /* any t0 will do (the shift is exact in wide); the nearest point keeps o small */
-    realv t0 = rc ? v3_dot(v3_sub(v3_of(c), o), d) / v3_dot(d, d) : (realv)R(0.0);
+    /* any t0 will do (the shift is exact in wide); the nearest point keeps o small; the same
+     * t0 as pyrt_local_real's, bit for bit (the surface stage redoes this one) */
+    realv t0 = rc ? v3_dot(v3_sub(v3_of(c), o), d) * (R(1.0) / v3_dot(d, d)) : (realv)R(0.0);
     lr.t0 = t0;
     lr.ow = w3_sub(w3_madd(ow, pyrt_widen(t0), dw), c);
     lr.dw = dw;
