@@ -126,6 +126,21 @@ PYRT_FN void torus_factors(vec3 o, vec3 d, real ra, real rt, realv x, realv *g, 
 #define PYRT_TORUS_NEWTON 1
 #endif
 
+/* x − (g·h)/(g·h)′ at o + x·d with both sides of the quotient multiplied by ρ, so that ρ′ = s/ρ
+ * costs no division of its own. */
+PYRT_FN realv torus_newton_step(vec3 o, vec3 d, real ra, real rt, realv x, realv *step)
+{
+    vec3 p = v3_madd(o, x, d);
+    realv rho = pyrt_sqrt(p.x * p.x + p.z * p.z);
+    realv s = p.x * d.x + p.z * d.z, ydy = p.y * d.y;
+    realv yy = p.y * p.y - rt * rt;
+    realv g = (rho - ra) * (rho - ra) + yy, h = (rho + ra) * (rho + ra) + yy;
+    realv gpr = R(2.0) * ((rho - ra) * s + ydy * rho), hpr = R(2.0) * ((rho + ra) * s + ydy * rho);
+    realv fpr = gpr * h + g * hpr; /* ρ·(g·h)′ */
+    *step = g * h * rho / fpr;
+    return fpr;
+}
+
 /* A root x of the quartic made more accurate (guarded Newton steps on g·h), or NaN where
  * it belongs to the h factor (the spindle torus's inner surface) or is spurious: rounding can
  * turn a complex pair of one quadratic factor into two real roots, which lie off the surface
@@ -134,10 +149,9 @@ PYRT_FN realv torus_polish(vec3 o, vec3 d, real ra, real rt, realv x)
 {
     realv g, h, gp, hp;
     for (int i = 0; i < PYRT_TORUS_NEWTON; i++) {
-        torus_factors(o, d, ra, rt, x, &g, &h, &gp, &hp);
-        realv fp = gp * h + g * hp;
-        realv step = g * h / fp;
-        x = fp != R(0.0) && pyrt_fabs(step) <= R(0.5) * rt ? x - step : x;
+        realv step;
+        realv fpr = torus_newton_step(o, d, ra, rt, x, &step);
+        x = fpr != R(0.0) && pyrt_fabs(step) <= R(0.5) * rt ? x - step : x;
     }
     torus_factors(o, d, ra, rt, x, &g, &h, &gp, &hp);
     real rb = ra + rt;
