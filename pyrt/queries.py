@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import buffers
+from . import buffers, coherence
 from .device import POCL_PLATFORM_NAME, ComputeDevice, get_device
 from .hits import Hits, Intersections
 from .pack import TYPE_IDS, PackedScene
@@ -38,8 +38,12 @@ def _tile_width(shape: tuple, n_lanes: int, packed: PackedScene) -> int:
     visit fewer nodes than a row of 16 (measured +35-58 % on icospheres)."""
     if n_lanes != 16 or len(shape) < 2 or shape[-1] % 4 or shape[-2] % 4:
         return 0
-    has_bvh = bool((packed.obj_i[:, 0] == TYPE_IDS["mesh"]).any()) or int(packed.top[0]) >= 0
-    return int(shape[-1]) if has_bvh and shape[-1] < 2**31 else 0
+    return int(shape[-1]) if _has_bvh(packed) and shape[-1] < 2**31 else 0
+
+
+def _has_bvh(packed: PackedScene) -> bool:
+    """Whether the kernels walk a BVH in this scene (a mesh, or a top level)."""
+    return bool((packed.obj_i[:, 0] == TYPE_IDS["mesh"]).any()) or int(packed.top[0]) >= 0
 
 
 def _chunk_size(cd: ComputeDevice, chunk_size) -> int:
@@ -54,12 +58,16 @@ def _chunk_size(cd: ComputeDevice, chunk_size) -> int:
 
 
 class _Launch:
-    """Everything one query needs on the device: program, scene buffers, rays."""
+    """Everything one query needs on the device: program, scene buffers, rays. With
+    ``reorder``, an incoherent batch in a scene with a BVH is traced in a sorted order
+    (coherence.py); the query then puts its per-ray outputs back with :meth:`restore`."""
 
-    def __init__(self, scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size):
+    def __init__(self, scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
+                 reorder: bool = False):
         self.dt, precision = resolve_dtype(dtype)
         self.batch: RayBatch = ray_batch(rays, origins, directions, tmin, tmax, self.dt)
         self.n = self.batch.n
+        self.order = None
         if self.n == 0:
             return
         self.cd = get_device(device)
@@ -78,6 +86,19 @@ class _Launch:
         self.use_tiles(_tile_width(self.batch.shape, self.lanes, packed))
         self.mesh_bufs = [buffers.input_buffer(self.cd, a) for a in
                           (packed.tri_r, packed.bvh, packed.tri_face, packed.top)]
+        if (reorder and self.lanes > 1 and not self.tile_w and _has_bvh(packed)
+                and coherence.incoherent(self.batch, len(packed.bvh))):
+            self.order = coherence.sort_order(coherence.rows(self.batch.origins, self.n),
+                                              coherence.rows(self.batch.directions, self.n))
+            self.batch = coherence.permuted(self.batch, self.order)
+
+    def restore(self, outputs: list[np.ndarray]) -> None:
+        """Per-ray outputs computed in the traced order, put back in the caller's."""
+        if self.order is None:
+            return
+        for a in outputs:
+            if len(a) == self.n:
+                a[self.order] = a.copy()
 
     def use_tiles(self, width: int) -> None:
         """4x4-tile packets over rows of ``width`` rays (0: none); chunks become whole 4-row
@@ -147,27 +168,32 @@ def _hits(arrays: list[np.ndarray], shape: tuple, surface: bool = True) -> Hits:
 
 def cast_rays(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
               surface: bool = True) -> Hits:
-    job = _Launch(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size)
+    job = _Launch(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
+                  reorder=True)
     out = _hit_arrays(job.n, job.dt, surface)
     if job.n:
         for s, e in job.chunks():
             part = slice(s, e) if surface else slice(0, 1)
             job.run("scene_closest_hit", s, e, [a[s:e] for a in out[:4]] +
                     [a[part] for a in out[4:]], surface=surface)
+        job.restore(out if surface else out[:4])
     return _hits(out, job.batch.shape, surface)
 
 
 def test_occlusions(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size):
-    job = _Launch(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size)
+    job = _Launch(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
+                  reorder=True)
     out = np.zeros(job.n, np.uint8)
     if job.n:
         for s, e in job.chunks():
             job.run("scene_any_hit", s, e, [out[s:e]])
+        job.restore([out])
     return out.view(bool).reshape(job.batch.shape)
 
 
 def count_intersections(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size):
-    job = _Launch(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size)
+    job = _Launch(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
+                  reorder=True)
     return _counts(job).reshape(job.batch.shape)
 
 
@@ -176,6 +202,7 @@ def _counts(job: _Launch) -> np.ndarray:
     if job.n:
         for s, e in job.chunks():
             job.run("scene_count", s, e, [out[s:e]])
+        job.restore([out])
     return out
 
 

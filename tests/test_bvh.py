@@ -287,3 +287,51 @@ def test_image_shaped_batches_give_the_same_results_in_tiles(dtype, rng):
     np.testing.assert_array_equal(cnt.reshape(-1), scene.count_intersections(
         origins=[0, 0, -4], directions=flat, dtype=dtype))
     assert a.hit.mean() > 0.15
+
+
+def test_incoherent_batches_are_traced_sorted_with_the_same_results(dtype, rng, monkeypatch):
+    """Random rays in a scene with a BVH are traced in a sorted order (pyrt/coherence.py) and
+    put back: every query's per-ray output must equal the unsorted trace's, for (N, 6) rays
+    and per-ray windows too; a camera's rays are left in their order."""
+    from pyrt import coherence, queries
+
+    v, f = icosphere(3)
+    scene = pyrt.Scene()
+    scene.add_mesh(v * 2, f)
+    for c in rng.uniform(-4, 4, (20, 3)):
+        scene.add_sphere(c, 0.5)
+    n = 6000
+    rays = np.concatenate([rng.uniform(-6, 6, (n, 3)), rng.normal(size=(n, 3))], axis=1)
+    tmin = rng.uniform(0, 0.5, n)
+    tmax = rng.uniform(2, 12, n)
+    kw = dict(rays=rays, tmin=tmin, tmax=tmax, dtype=dtype)
+    job = queries._Launch(scene, rays, None, None, tmin, tmax, dtype, None, None, reorder=True)
+    assert job.order is None  # its BVH is too small to pay for the sort (coherence.MIN_NODES)
+    monkeypatch.setattr(coherence, "MIN_NODES", 16)
+    job = queries._Launch(scene, rays, None, None, tmin, tmax, dtype, None, None, reorder=True)
+    assert job.order is not None and sorted(job.order) == list(range(n))
+    assert not np.array_equal(job.order, np.arange(n))
+    sorted_hits = scene.cast_rays(**kw)
+    sorted_lean = scene.cast_rays(**kw, surface=False)
+    sorted_occ = scene.test_occlusions(**kw)
+    sorted_cnt = scene.count_intersections(**kw)
+    monkeypatch.setattr(coherence, "MIN_RAYS", 10**12)  # never sorted
+    assert queries._Launch(scene, rays, None, None, tmin, tmax, dtype, None, None,
+                           reorder=True).order is None
+    plain = scene.cast_rays(**kw)
+    for key in plain:
+        np.testing.assert_array_equal(sorted_hits[key], plain[key], err_msg=key)
+        if key in sorted_lean:
+            np.testing.assert_array_equal(sorted_lean[key], plain[key], err_msg=key)
+    np.testing.assert_array_equal(sorted_occ, scene.test_occlusions(**kw))
+    np.testing.assert_array_equal(sorted_cnt, scene.count_intersections(**kw))
+    assert plain.hit.mean() > 0.05
+    # a pinhole camera's rays (one origin, neighbouring pixels in order) stay as they are
+    monkeypatch.setattr(coherence, "MIN_RAYS", 4096)
+    jj, ii = np.mgrid[0:64, 0:100]
+    cam = np.stack([(ii - 50) / 100, (jj - 32) / 100, np.ones_like(ii, float)], -1)
+    job = queries._Launch(scene, None, [0, 0, -8], cam.reshape(-1, 3), 0.0, np.inf, dtype,
+                          None, None, reorder=True)
+    assert job.order is None
+    assert coherence.packet_spread(np.zeros((6400, 3)), cam.reshape(-1, 3)) < 1e-3
+    assert coherence.packet_spread(rays[:, :3], rays[:, 3:]) > 0.5

@@ -1,0 +1,105 @@
+"""Reordering incoherent ray batches before a BVH walk.
+
+On PoCL's CPU driver a work-item traces 16 consecutive rays as one packet (kernels/scene.cl):
+in a scene with a BVH the packet visits the union of its rays' paths, so rays in random order
+(random directions, origins scattered over the scene) make that union most of the tree, and
+every node visit waits on memory. Such a batch is traced in another order, sorted so that
+neighbours start near each other and point the same way, and the results are put back in the
+caller's order. Every ray's result is computed on its own, so the answers are the same bit for
+bit (tests/test_bvh.py); only the time changes (benchmarks/objects.py).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .rays import RayBatch, Source
+
+PACKET = 16            # rays per packet (kernels/common/real.h, 16 lanes)
+SAMPLE_PACKETS = 256   # packets sampled to judge a batch
+MIN_RAYS = 4096        # below this the sort costs more than it could save
+MIN_NODES = 4096       # nor does it pay for a BVH this small (measured: 1,000 spheres lose)
+INCOHERENT = 0.05      # median packet spread (see packet_spread) above which a batch is sorted
+
+# bit-interleaving table: 10-bit integer → its bits at every third position
+_SPREAD10 = np.zeros(1024, np.uint64)
+for _bit in range(10):
+    _SPREAD10 |= ((np.arange(1024, dtype=np.uint64) >> np.uint64(_bit)) & np.uint64(1)) << \
+        np.uint64(3 * _bit)
+
+
+def rows(src: Source, n: int) -> np.ndarray:
+    """The (n, 3) vectors a Source stands for (a view; a broadcast for stride 0)."""
+    if src.stride == 0:
+        return np.broadcast_to(src.rows.reshape(-1, 3)[src.offset], (n, 3))
+    return src.rows.reshape(-1, 3)[src.offset::src.stride][:n]
+
+
+def packet_spread(origins: np.ndarray, directions: np.ndarray) -> float:
+    """How far apart the rays of a packet are, as the median over packets of consecutive
+    rays sampled evenly through the batch of: the packet's largest origin distance from its
+    mean origin over the diagonal of all origins' box, plus 1 − |mean unit direction| (0 for
+    parallel rays, about 1 for random ones). A camera's rays score about 1e-5, random rays
+    about 1."""
+    n = len(origins)
+    starts = np.unique(np.linspace(0, n - PACKET, min(SAMPLE_PACKETS, n // PACKET))
+                       .astype(np.int64))
+    idx = starts[:, None] + np.arange(PACKET)
+    o = origins[idx].astype(np.float64)
+    d = directions[idx].astype(np.float64)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        u = d / np.linalg.norm(d, axis=2, keepdims=True)
+        lo, hi = np.nanmin(o.reshape(-1, 3), axis=0), np.nanmax(o.reshape(-1, 3), axis=0)
+        diagonal = float(np.linalg.norm(hi - lo))
+        reach = np.linalg.norm(o - o.mean(axis=1, keepdims=True), axis=2).max(axis=1)
+        spread = (reach / diagonal if diagonal > 0 else 0.0) + \
+            (1 - np.linalg.norm(u.mean(axis=1), axis=1))
+    spread = spread[np.isfinite(spread)]
+    return float(np.median(spread)) if len(spread) else 0.0
+
+
+def sort_order(origins: np.ndarray, directions: np.ndarray) -> np.ndarray:
+    """A permutation of the rays that groups them by direction (a 4×4×4 grid over the unit
+    vector's components), then by the Morton code of the origin (10 bits per axis over the
+    origins' box). Non-finite rays (which miss) go anywhere. In float32: a key needs no more."""
+    o = np.asarray(origins, np.float32)
+    d = np.asarray(directions, np.float32)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        lo, hi = o.min(axis=0), o.max(axis=0)
+        if not (np.isfinite(lo).all() and np.isfinite(hi).all()):  # NaN/inf rays: ignored
+            finite = np.isfinite(o).all(axis=1)
+            lo = o[finite].min(axis=0) if finite.any() else np.zeros(3, np.float32)
+            hi = o[finite].max(axis=0) if finite.any() else np.ones(3, np.float32)
+        scale = np.float32(1023.0) / np.maximum(hi - lo, np.float32(1e-30))
+        q = np.nan_to_num((o - lo) * scale, copy=False)
+        q = np.clip(q, 0, 1023, out=q).astype(np.intp)
+        u = np.nan_to_num(d / np.sqrt(np.einsum("ij,ij->i", d, d))[:, None], copy=False)
+        cell = np.clip((u + np.float32(1.0)) * np.float32(2.0), 0, 3, out=u).astype(np.uint64)
+    key = (cell[:, 0] * np.uint64(16) + cell[:, 1] * np.uint64(4) + cell[:, 2]) << np.uint64(30)
+    key |= (_SPREAD10[q[:, 0]] << np.uint64(2)) | (_SPREAD10[q[:, 1]] << np.uint64(1)) | \
+        _SPREAD10[q[:, 2]]
+    return np.argsort(key)
+
+
+def incoherent(batch: RayBatch, bvh_nodes: int) -> bool:
+    """Whether ``batch`` is large and scattered enough, and the scene's BVH (``bvh_nodes``
+    nodes) big enough, to be worth sorting (packet_spread)."""
+    if batch.n < MIN_RAYS or bvh_nodes < MIN_NODES:
+        return False
+    return packet_spread(rows(batch.origins, batch.n), rows(batch.directions, batch.n)) > \
+        INCOHERENT
+
+
+def permuted(batch: RayBatch, order: np.ndarray) -> RayBatch:
+    """``batch`` with its rays in ``order`` (broadcast origins, directions and windows stay
+    broadcast)."""
+    def vectors(src: Source) -> Source:
+        if src.stride == 0:
+            return src
+        return Source(np.ascontiguousarray(rows(src, batch.n)[order]), 1, 0)
+
+    def window(src: Source) -> Source:
+        return src if src.stride == 0 else Source(np.ascontiguousarray(src.rows[order]), 1, 0)
+
+    return RayBatch(batch.shape, batch.n, vectors(batch.origins), vectors(batch.directions),
+                    window(batch.tmin), window(batch.tmax))
