@@ -358,7 +358,8 @@ PYRT_FN vec3 pyrt_surface(wvec3 ow, wvec3 dw, vec3 pp, idxv k, idxv type, idxv p
         st = v2(mesh ? bary.u : st.u, mesh ? bary.v : st.v);
     }
     *uv = st;
-    return v3_normalize(pyrt_xform_normal_to_world(f, n));
+    /* all lanes on one untransformed object: its normal is already in world space */
+    return v3_normalize(xf ? pyrt_xform_normal_to_world(f, n) : n);
 }
 
 /* ---- closest hit ------------------------------------------------------------------------ */

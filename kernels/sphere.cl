@@ -25,8 +25,9 @@ PYRT_FN vec3 sphere_normal(vec3 p, idxv part, pyrt_lrec prm) { return p; }
 
 PYRT_FN vec2 sphere_uv(vec3 p, idxv part, pyrt_lrec prm)
 {
-    vec3 q = v3_scale(p, R(1.0) / lrec_at(prm, 0));
-    realv u = pyrt_atan2(q.x, q.z) * (R(0.5) / PYRT_PI);
+    /* both angles are ratios of p's components: no division by r (acos(y/r) = atan2 of
+     * √(x² + z²) and y, accurate at the poles too) */
+    realv u = pyrt_atan2(p.x, p.z) * (R(0.5) / PYRT_PI);
     u = u < R(0.0) ? u + R(1.0) : u;
-    return v2(u, pyrt_acos(q.y) * (R(1.0) / PYRT_PI));
+    return v2(u, pyrt_atan2(pyrt_sqrt(p.x * p.x + p.z * p.z), p.y) * (R(1.0) / PYRT_PI));
 }

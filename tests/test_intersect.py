@@ -410,3 +410,24 @@ def test_cast_rays_without_the_surface_gives_the_same_t_and_ids(kind, dtype, cd,
         lean.front_face
     with pytest.raises(TypeError, match="surface"):
         scene.cast_rays(origins=o, directions=d, surface="no")
+
+
+def test_sphere_uv_follows_the_documented_angles(dtype, rng):
+    """u = atan2(x, z)/2π in [0, 1), v = acos(y/r)/π of the hit point relative to the centre
+    (sphere.cl), against numpy's own functions on the float64 hit point."""
+    c, r = np.array([0.3, -0.2, 0.5]), 1.7
+    s = pyrt.Scene()
+    s.add_sphere(c, r)
+    o = rng.normal(size=(3000, 3)) * 10
+    d = c + rng.normal(size=(3000, 3)) * 0.8 - o
+    h = s.cast_rays(origins=o, directions=d, dtype=dtype)
+    assert h.hit.mean() > 0.5
+    p = (o + h.t_hit[:, None].astype(float) * d)[h.hit] - c
+    u = np.mod(np.arctan2(p[:, 0], p[:, 2]) / (2 * np.pi), 1.0)
+    v = np.arccos(np.clip(p[:, 1] / np.linalg.norm(p, axis=1), -1, 1)) / np.pi
+    got = h.primitive_uvs[h.hit].astype(float)
+    tol = 2e-6 if dtype == np.float32 else 1e-12
+    du = np.abs(got[:, 0] - u)
+    du = np.minimum(du, 1 - du)  # the seam at u = 0 ≡ 1
+    assert du.max() <= tol and np.abs(got[:, 1] - v).max() <= tol
+    assert np.all((got[:, 0] >= 0) & (got[:, 0] < 1))
