@@ -432,11 +432,12 @@ PYRT_FN void pyrt_closest_object(pyrt_best *best, int k, pyrt_ray r, wvec3 ow, w
     pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags, real_ray);
     if (type == PYRT_MESH) {
         vec3 inv = pyrt_slab_inverse(lr.d);
+        pyrt_shear pyrt_sh = triangle_shear(lr.d); /* once per ray, not per face */
         PYRT_BVH_WALK(lr.o, inv, obj_i[4 * k + 3], valid, r.t_min, best->t, false, {
             for (int f = pyrt_f0; f < pyrt_f1; f++) {
                 __global const real *v = tri_r + (size_t)f * 9;
                 realv u, vv;
-                realv t = triangle_intersect(lr.o, lr.d, v3_uniform(v), v3_uniform(v + 3),
+                realv t = triangle_intersect(lr.o, pyrt_sh, v3_uniform(v), v3_uniform(v + 3),
                                              v3_uniform(v + 6), &u, &vv);
                 pyrt_offer_face(best, t, k, f, v2(u, vv), r.t_min, lr, tri_face);
             }
@@ -654,12 +655,13 @@ PYRT_FN idxv pyrt_tally_object(int k, pyrt_ray r, wvec3 ow, wvec3 dw, maskv acti
     pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags, true);
     if (type == PYRT_MESH) {
         vec3 inv = pyrt_slab_inverse(lr.d);
+        pyrt_shear pyrt_sh = triangle_shear(lr.d); /* once per ray, not per face */
         PYRT_BVH_WALK(lr.o, inv, obj_i[4 * k + 3], active, r.t_min, r.t_max,
                       stop && !pyrt_any(active && count == 0), {
             for (int f = pyrt_f0; f < pyrt_f1; f++) {
                 __global const real *v = tri_r + (size_t)f * 9;
                 realv u, vv;
-                realv t = triangle_intersect(lr.o, lr.d, v3_uniform(v), v3_uniform(v + 3),
+                realv t = triangle_intersect(lr.o, pyrt_sh, v3_uniform(v), v3_uniform(v + 3),
                                              v3_uniform(v + 6), &u, &vv);
                 count += pyrt_in_window(t, r.t_min, r.t_max);
             }
@@ -745,11 +747,12 @@ __kernel void scene_list(PYRT_SCENE_ARGS, __global const long *offsets, __global
         pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags, true);
         if (type == PYRT_MESH) {
             vec3 inv = pyrt_slab_inverse(lr.d);
+            pyrt_shear pyrt_sh = triangle_shear(lr.d);
             PYRT_BVH_WALK(lr.o, inv, obj_i[4 * k + 3], true, r.t_min, r.t_max, false, {
                 for (int f = pyrt_f0; f < pyrt_f1; f++) {
                     __global const real *v = tri_r + (size_t)f * 9;
                     real u, vv;
-                    real t = triangle_intersect(lr.o, lr.d, v3_uniform(v), v3_uniform(v + 3),
+                    real t = triangle_intersect(lr.o, pyrt_sh, v3_uniform(v), v3_uniform(v + 3),
                                                 v3_uniform(v + 6), &u, &vv);
                     if (pyrt_t_in_window(t, r.t_min, r.t_max)) {
                         vec3 n = pyrt_surface(ow, dw, v3_zero(), k, PYRT_MESH, f, t, v2(u, vv),

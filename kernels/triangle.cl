@@ -29,15 +29,29 @@ PYRT_FN void triangle_axes(vec3 d, idxv *kx, idxv *ky, idxv *kz)
     *ky = swap ? x : y;
 }
 
-/* One ray against one triangle: t (NaN when it does not cross, whatever the window), and the
- * barycentric u, v. */
-PYRT_FN realv triangle_intersect(vec3 o, vec3 d, vec3 a, vec3 b, vec3 c, realv *u_out,
+/* The ray's part of the test, the same for every triangle: the permutation and the shear. */
+typedef struct {
+    idxv kx, ky, kz;
+    realv sx, sy, sz;
+} pyrt_shear;
+
+PYRT_FN pyrt_shear triangle_shear(vec3 d)
+{
+    pyrt_shear s;
+    triangle_axes(d, &s.kx, &s.ky, &s.kz);
+    s.sz = R(1.0) / v3_comp(d, s.kz);
+    s.sx = v3_comp(d, s.kx) * s.sz;
+    s.sy = v3_comp(d, s.ky) * s.sz;
+    return s;
+}
+
+/* One ray (origin o, shear sh of its direction) against one triangle: t (NaN when it does not
+ * cross, whatever the window), and the barycentric u, v. */
+PYRT_FN realv triangle_intersect(vec3 o, pyrt_shear sh, vec3 a, vec3 b, vec3 c, realv *u_out,
                                  realv *v_out)
 {
-    idxv kx, ky, kz;
-    triangle_axes(d, &kx, &ky, &kz);
-    realv dz = v3_comp(d, kz);
-    realv sx = v3_comp(d, kx) / dz, sy = v3_comp(d, ky) / dz, sz = R(1.0) / dz;
+    idxv kx = sh.kx, ky = sh.ky, kz = sh.kz;
+    realv sx = sh.sx, sy = sh.sy, sz = sh.sz;
     vec3 pa = v3_sub(a, o), pb = v3_sub(b, o), pc = v3_sub(c, o);
     realv az = v3_comp(pa, kz), bz = v3_comp(pb, kz), cz = v3_comp(pc, kz);
     realv ax = v3_comp(pa, kx) - sx * az, ay = v3_comp(pa, ky) - sy * az;
@@ -57,9 +71,10 @@ PYRT_FN realv triangle_intersect(vec3 o, vec3 d, vec3 a, vec3 b, vec3 c, realv *
     maskv outside = (u < R(0.0) || v < R(0.0) || w < R(0.0)) &&
                     (u > R(0.0) || v > R(0.0) || w > R(0.0));
     realv det = u + v + w;
-    realv t = (u * (sz * az) + v * (sz * bz) + w * (sz * cz)) / det;
-    *u_out = v / det;
-    *v_out = w / det;
+    realv inv_det = R(1.0) / det; /* inf or NaN only where the test fails anyway */
+    realv t = (u * (sz * az) + v * (sz * bz) + w * (sz * cz)) * inv_det;
+    *u_out = v * inv_det;
+    *v_out = w * inv_det;
     return !outside && det != R(0.0) && pyrt_isfinite(t) ? t : (realv)NAN;
 }
 
@@ -152,8 +167,8 @@ PYRT_FN maskv pyrt_box_hit(__global const real *b, vec3 o, vec3 inv, realv t_lo,
                                                      (T_LO), (T_HI), &pyrt_eb);             \
             bool pyrt_ga = pyrt_any(pyrt_ha), pyrt_gb = pyrt_any(pyrt_hb);                  \
             if (pyrt_ga && pyrt_gb) {                                                       \
-                real pyrt_na = pyrt_reduce_min(pyrt_ha ? pyrt_ea : (realv)INFINITY);        \
-                real pyrt_nb = pyrt_reduce_min(pyrt_hb ? pyrt_eb : (realv)INFINITY);        \
+                real pyrt_na = pyrt_reduce_min_real(pyrt_ha ? pyrt_ea : (realv)INFINITY);   \
+                real pyrt_nb = pyrt_reduce_min_real(pyrt_hb ? pyrt_eb : (realv)INFINITY);   \
                 int pyrt_far = pyrt_na <= pyrt_nb ? pyrt_b : pyrt_a;                        \
                 pyrt_cur = pyrt_na <= pyrt_nb ? pyrt_a : pyrt_b;                            \
                 if (pyrt_sp < PYRT_BVH_STACK)                                               \

@@ -7,6 +7,9 @@ devices get ordinary device buffers and explicit copies.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
+
 import numpy as np
 import pyopencl as cl
 
@@ -46,6 +49,19 @@ def read_back(cd: ComputeDevice, buf: cl.Buffer, array: np.ndarray) -> None:
         mapped.base.release(cd.queue)
     else:
         cl.enqueue_copy(cd.queue, array, buf, is_blocking=True)
+
+
+@contextmanager
+def in_flight(cd: ComputeDevice) -> Iterator[None]:
+    """Around a kernel's enqueue and the read-back of its results. Should anything raise in
+    between (a Ctrl-C lands as soon as the enqueue call returns), wait for the queue before
+    the exception unwinds: on a CPU device the kernel writes into the numpy arrays themselves,
+    and it must not outlive them (a freed array under a running kernel is a crash)."""
+    try:
+        yield
+    except BaseException:
+        cd.queue.finish()
+        raise
 
 
 def global_size(n: int, local: int = 64) -> int:

@@ -93,9 +93,10 @@ def camera_rays(frame: CameraFrame, width: int, height: int, *, first_pixel: int
     packed = np.concatenate([frame.location, frame.direction, frame.right, frame.up]).astype(dt)
     b_frame = buffers.input_buffer(cd, packed)
     b_rays = buffers.output_buffer(cd, rays)
-    prog.kernel("camera_rays")(cd.queue, (buffers.global_size(count),), (64,), b_frame,
-                               np.int32(frame.orthographic), np.uint32(width),
-                               np.uint32(height), np.uint64(first_pixel), np.uint64(count),
-                               b_rays)
-    buffers.read_back(cd, b_rays, rays)
+    with buffers.in_flight(cd):
+        prog.kernel("camera_rays")(cd.queue, (buffers.global_size(count),), (64,), b_frame,
+                                   np.int32(frame.orthographic), np.uint32(width),
+                                   np.uint32(height), np.uint64(first_pixel), np.uint64(count),
+                                   b_rays)
+        buffers.read_back(cd, b_rays, rays)
     return rays

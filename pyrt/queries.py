@@ -140,10 +140,11 @@ class _Launch:
         knl = self.program(n_lanes, surface).kernel(name)
         items = -(-(stop - start) // n_lanes)
         tile_w = self.tile_w if n_lanes == 16 else 0
-        knl(self.cd.queue, (buffers.global_size(items, LOCAL_SIZE),), (LOCAL_SIZE,),
-            *self.ray_args(start, stop, tile_w), *extra, *out_bufs)
-        for buf, arr in zip(out_bufs, outputs):
-            buffers.read_back(self.cd, buf, arr)
+        with buffers.in_flight(self.cd):
+            knl(self.cd.queue, (buffers.global_size(items, LOCAL_SIZE),), (LOCAL_SIZE,),
+                *self.ray_args(start, stop, tile_w), *extra, *out_bufs)
+            for buf, arr in zip(out_bufs, outputs):
+                buffers.read_back(self.cd, buf, arr)
 
 
 def _hit_arrays(n: int, dt, surface: bool = True) -> list[np.ndarray]:

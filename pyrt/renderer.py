@@ -261,10 +261,11 @@ class Renderer:
             return buffers.input_buffer(cd, np.ascontiguousarray(a)) \
                 if isinstance(a, np.ndarray) else a
         outs = [buffers.inout_buffer(cd, o) for o in outputs]
-        self._program.kernel(name)(cd.queue, (buffers.global_size(m),), (64,),
-                                   *[arg(a) for a in args], *outs)
-        for buf, arr in zip(outs, outputs):
-            buffers.read_back(cd, buf, arr)
+        with buffers.in_flight(cd):
+            self._program.kernel(name)(cd.queue, (buffers.global_size(m),), (64,),
+                                       *[arg(a) for a in args], *outs)
+            for buf, arr in zip(outs, outputs):
+                buffers.read_back(cd, buf, arr)
 
 
 def image_size(name: str, value) -> int:

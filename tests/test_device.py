@@ -110,3 +110,22 @@ def test_pyrt_cli_bad_device_exits_2_without_traceback():
                        capture_output=True, text=True)
     assert r.returncode == 2
     assert "device='tpu'" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_an_interrupted_launch_waits_for_its_kernel():
+    """buffers.in_flight: an exception between a kernel's enqueue and its read-back (a Ctrl-C)
+    waits for the queue before unwinding, so no kernel outlives the arrays it writes (the
+    SIGINT test in test_render_cli.py once died with SIGSEGV without it)."""
+    import types
+
+    from pyrt import buffers
+
+    calls = []
+    cd = types.SimpleNamespace(queue=types.SimpleNamespace(finish=lambda: calls.append(1)))
+    with pytest.raises(KeyboardInterrupt):
+        with buffers.in_flight(cd):
+            raise KeyboardInterrupt
+    assert calls == [1]
+    with buffers.in_flight(cd):
+        pass
+    assert calls == [1]  # no wait when nothing went wrong

@@ -92,6 +92,7 @@ typedef PYRT_MASK_T idxv;  /* integers carried beside realv (ids, parts) */
 #define pyrt_any(m) ((m) != 0)
 #define pyrt_reduce_max(v) (v)
 #define pyrt_reduce_min(v) (v)
+#define pyrt_reduce_min_real(v) (v)
 #define pyrt_bits(x) PYRT_CAT(as_, PYRT_MASK_T)(x)
 #define pyrt_from_bits(b) PYRT_CAT(as_, PYRT_REAL_T)(b)
 #else
@@ -108,6 +109,25 @@ typedef PYRT_CAT(PYRT_MASK_T, PYRT_LANES) idxv;
 #define pyrt_from_bits(b) PYRT_CAT(as_, PYRT_CAT(PYRT_REAL_T, PYRT_LANES))(b)
 #endif
 #define PYRT_FOR_LANES(l) _Pragma("unroll") for (int l = 0; l < PYRT_LANES; l++)
+
+#if PYRT_LANES > 1
+/* The smallest lane of a real vector with no NaN in it, by halving (log2 LANES steps):
+ * __builtin_reduce_min keeps fmin's NaN rules and becomes a chain of LANES dependent scalar
+ * steps, which the BVH walk's child ordering waited on at every node. */
+#define PYRT_HALF_MIN(v) ((v).lo < (v).hi ? (v).lo : (v).hi)
+PYRT_FN real pyrt_reduce_min_real(realv v)
+{
+#if PYRT_LANES == 16
+    return PYRT_HALF_MIN(PYRT_HALF_MIN(PYRT_HALF_MIN(PYRT_HALF_MIN(v))));
+#elif PYRT_LANES == 8
+    return PYRT_HALF_MIN(PYRT_HALF_MIN(PYRT_HALF_MIN(v)));
+#elif PYRT_LANES == 4
+    return PYRT_HALF_MIN(PYRT_HALF_MIN(v));
+#else
+    return PYRT_HALF_MIN(v);
+#endif
+}
+#endif
 
 /* Unit roundoff u = eps/2, and pbrt's gamma(n) = n·u / (1 − n·u): the bound on the
  * relative error of n consecutive roundings. */
