@@ -19,7 +19,10 @@ PACKET = 16            # rays per packet (kernels/common/real.h, 16 lanes)
 SAMPLE_PACKETS = 256   # packets sampled to judge a batch
 MIN_RAYS = 4096        # below this the sort costs more than it could save
 MIN_NODES = 4096       # nor does it pay for a BVH this small (measured: 1,000 spheres lose)
-INCOHERENT = 0.05      # median packet spread (see packet_spread) above which a batch is sorted
+INCOHERENT = 0.05      # median packet spread (see packet_spread) above which a batch may be sorted
+PROBE_RAYS = 8192      # traced unsorted first, to time the walk (queries._Launch.trace)
+SLOW_RAY_SECONDS = 7e-7  # the probe's time per ray above which the rest is sorted: sorting
+                         # costs about 2e-7 s a ray and gained 1.4-3.5x on walks this slow
 
 # bit-interleaving table: 10-bit integer → its bits at every third position
 _SPREAD10 = np.zeros(1024, np.uint64)

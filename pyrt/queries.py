@@ -6,6 +6,8 @@ On CPU devices the kernels read and write the numpy arrays in place (see buffers
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from . import buffers, coherence
@@ -59,8 +61,9 @@ def _chunk_size(cd: ComputeDevice, chunk_size) -> int:
 
 class _Launch:
     """Everything one query needs on the device: program, scene buffers, rays. With
-    ``reorder``, an incoherent batch in a scene with a BVH is traced in a sorted order
-    (coherence.py); the query then puts its per-ray outputs back with :meth:`restore`."""
+    ``reorder``, an incoherent batch in a scene with a big BVH may be traced in a sorted order
+    (coherence.py, see :meth:`trace`); the query then puts its per-ray outputs back with
+    :meth:`restore`."""
 
     def __init__(self, scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
                  reorder: bool = False):
@@ -86,11 +89,32 @@ class _Launch:
         self.use_tiles(_tile_width(self.batch.shape, self.lanes, packed))
         self.mesh_bufs = [buffers.input_buffer(self.cd, a) for a in
                           (packed.tri_r, packed.bvh, packed.tri_face, packed.top)]
-        if (reorder and self.lanes > 1 and not self.tile_w and _has_bvh(packed)
-                and coherence.incoherent(self.batch, len(packed.bvh))):
-            self.order = coherence.sort_order(coherence.rows(self.batch.origins, self.n),
-                                              coherence.rows(self.batch.directions, self.n))
-            self.batch = coherence.permuted(self.batch, self.order)
+        self.may_reorder = (reorder and self.lanes > 1 and not self.tile_w and _has_bvh(packed)
+                            and coherence.incoherent(self.batch, len(packed.bvh)))
+
+    def trace(self, launch, surface: bool = True) -> None:
+        """``launch(start, stop)`` over every chunk. A batch that may be reordered first
+        traces a probe of its first rays as they come; only when those cost more than
+        coherence.SLOW_RAY_SECONDS each is the rest sorted (a fast walk, such as random
+        directions from one origin into a dense scene, would lose more to the sort than it
+        gains)."""
+        start = 0
+        if self.may_reorder:
+            self.program(self.lanes, surface)  # a cold build must not count as a slow walk
+            start = min(self.n, coherence.PROBE_RAYS, self.chunk)
+            t0 = time.perf_counter()
+            launch(0, start)
+            if (time.perf_counter() - t0) / start > coherence.SLOW_RAY_SECONDS:
+                self.reorder_from(start)
+        for s, e in self.chunks(start):
+            launch(s, e)
+
+    def reorder_from(self, first: int) -> None:
+        """Sort rays first .. n − 1 (coherence.sort_order); those before stay in place."""
+        o = coherence.rows(self.batch.origins, self.n)[first:]
+        d = coherence.rows(self.batch.directions, self.n)[first:]
+        self.order = np.concatenate([np.arange(first), first + coherence.sort_order(o, d)])
+        self.batch = coherence.permuted(self.batch, self.order)
 
     def restore(self, outputs: list[np.ndarray]) -> None:
         """Per-ray outputs computed in the traced order, put back in the caller's."""
@@ -116,8 +140,8 @@ class _Launch:
             self.programs[key] = get_program(self.cd, "scene", self.precision, options)
         return self.programs[key]
 
-    def chunks(self):
-        for start in range(0, self.n, self.chunk):
+    def chunks(self, first: int = 0):
+        for start in range(first, self.n, self.chunk):
             yield start, min(self.n, start + self.chunk)
 
     def ray_args(self, start: int, stop: int, tile_w: int = 0) -> list:
@@ -173,10 +197,11 @@ def cast_rays(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk
                   reorder=True)
     out = _hit_arrays(job.n, job.dt, surface)
     if job.n:
-        for s, e in job.chunks():
+        def launch(s, e):
             part = slice(s, e) if surface else slice(0, 1)
             job.run("scene_closest_hit", s, e, [a[s:e] for a in out[:4]] +
                     [a[part] for a in out[4:]], surface=surface)
+        job.trace(launch, surface)
         job.restore(out if surface else out[:4])
     return _hits(out, job.batch.shape, surface)
 
@@ -186,8 +211,7 @@ def test_occlusions(scene, rays, origins, directions, tmin, tmax, dtype, device,
                   reorder=True)
     out = np.zeros(job.n, np.uint8)
     if job.n:
-        for s, e in job.chunks():
-            job.run("scene_any_hit", s, e, [out[s:e]])
+        job.trace(lambda s, e: job.run("scene_any_hit", s, e, [out[s:e]]))
         job.restore([out])
     return out.view(bool).reshape(job.batch.shape)
 
@@ -201,8 +225,7 @@ def count_intersections(scene, rays, origins, directions, tmin, tmax, dtype, dev
 def _counts(job: _Launch) -> np.ndarray:
     out = np.zeros(job.n, np.int32)
     if job.n:
-        for s, e in job.chunks():
-            job.run("scene_count", s, e, [out[s:e]])
+        job.trace(lambda s, e: job.run("scene_count", s, e, [out[s:e]]))
         job.restore([out])
     return out
 

@@ -306,10 +306,19 @@ def test_incoherent_batches_are_traced_sorted_with_the_same_results(dtype, rng, 
     tmax = rng.uniform(2, 12, n)
     kw = dict(rays=rays, tmin=tmin, tmax=tmax, dtype=dtype)
     job = queries._Launch(scene, rays, None, None, tmin, tmax, dtype, None, None, reorder=True)
-    assert job.order is None  # its BVH is too small to pay for the sort (coherence.MIN_NODES)
+    assert not job.may_reorder  # its BVH is too small to pay for the sort (coherence.MIN_NODES)
     monkeypatch.setattr(coherence, "MIN_NODES", 16)
+    monkeypatch.setattr(coherence, "PROBE_RAYS", 1000)
+    monkeypatch.setattr(coherence, "SLOW_RAY_SECONDS", 1e9)  # the probe says: a fast walk
     job = queries._Launch(scene, rays, None, None, tmin, tmax, dtype, None, None, reorder=True)
+    launched = []
+    job.trace(lambda s, e: launched.append((s, e)))
+    assert job.may_reorder and job.order is None and launched[0] == (0, 1000)
+    monkeypatch.setattr(coherence, "SLOW_RAY_SECONDS", 0.0)  # every walk is slow: sort the rest
+    job = queries._Launch(scene, rays, None, None, tmin, tmax, dtype, None, None, reorder=True)
+    job.trace(lambda s, e: None)
     assert job.order is not None and sorted(job.order) == list(range(n))
+    np.testing.assert_array_equal(job.order[:1000], np.arange(1000))  # the probe, in place
     assert not np.array_equal(job.order, np.arange(n))
     sorted_hits = scene.cast_rays(**kw)
     sorted_lean = scene.cast_rays(**kw, surface=False)
