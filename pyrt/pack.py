@@ -7,6 +7,7 @@ also get a BVH each (pyrt/bvh.py), their faces stored in its order.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -138,7 +139,8 @@ def _world_bound(obj: Geometry) -> list[float]:
         c = a @ c + obj.transform[:3, 3]
         r = r * float(np.linalg.norm(a, 2))
     r = r * (1 + 1e-9) + 1e-300
-    return [r + float(np.linalg.norm(c)), *c, r]
+    # math.hypot: np.linalg.norm of a 3-vector cost half this function (10^5-object scenes)
+    return [r + math.hypot(*c), *c, r]
 
 
 def _world_plane(prm: list[float], object_from_world: np.ndarray) -> list[float]:

@@ -122,9 +122,8 @@ def test_an_interrupted_launch_waits_for_its_kernel():
 
     calls = []
     cd = types.SimpleNamespace(queue=types.SimpleNamespace(finish=lambda: calls.append(1)))
-    with pytest.raises(KeyboardInterrupt):
-        with buffers.in_flight(cd):
-            raise KeyboardInterrupt
+    with pytest.raises(KeyboardInterrupt), buffers.in_flight(cd):
+        raise KeyboardInterrupt
     assert calls == [1]
     with buffers.in_flight(cd):
         pass

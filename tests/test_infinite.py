@@ -97,10 +97,10 @@ def _cone_t_exact(apex, axis, angle_deg, o, d):
 def _cone_t_mp(mp, apex, axis, angle_deg, o, d):
     q, u, o, d = ([mp.mpf(float(x)) for x in v] for v in (apex, axis, o, d))
     cos2 = mp.cos(mp.radians(mp.mpf(angle_deg))) ** 2
-    p = [oi - qi for oi, qi in zip(o, q)]
+    p = [oi - qi for oi, qi in zip(o, q, strict=True)]
 
     def dot(x, y):
-        return sum(xi * yi for xi, yi in zip(x, y))
+        return sum(xi * yi for xi, yi in zip(x, y, strict=True))
     uu = dot(u, u)
     da, pa = dot(d, u), dot(p, u)
     a = da * da - cos2 * uu * dot(d, d)
@@ -135,7 +135,7 @@ def test_float64_cone_near_its_generators_matches_60_digits(rng):
     dist = rng.uniform(20, 100, 60)[:, None]
     o = apex + dist * g + rng.normal(scale=0.05, size=(60, 3))
     d = -g + rng.normal(scale=1e-3, size=(60, 3))
-    exact = np.array([_cone_t_exact(apex, unit, angle, oi, di) for oi, di in zip(o, d)])
+    exact = np.array([_cone_t_exact(apex, unit, angle, oi, di) for oi, di in zip(o, d, strict=True)])
     hit = np.isfinite(exact)
     assert hit.sum() >= 20
     got = s.cast_rays(origins=o, directions=d, dtype=np.float64).t_hit
