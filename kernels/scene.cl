@@ -53,6 +53,11 @@
 
 #define PYRT_FLAG_TRANSFORM 1
 
+/* Types whose ray is moved next to the object's reference point (pyrt_local): all but the
+ * planar ones met from the ray's own origin and the unbounded ones (a scalar or a mask). */
+#define PYRT_RECENTRED(T)                                                                   \
+    ((T) != PYRT_PLANE && (T) != PYRT_MESH && (T) != PYRT_INF_CYLINDER && (T) != PYRT_INF_CONE)
+
 #define PYRT_OBJ_REALS 28
 #ifndef PYRT_WITH_SURFACE
 #define PYRT_WITH_SURFACE 1
@@ -267,8 +272,7 @@ PYRT_FN pyrt_local_ray pyrt_object_ray(wvec3 ow, wvec3 dw, __global const wide *
                                        int flags, bool real_ray)
 {
     /* planes are met in world space (plane.cl) */
-    bool recentre = type != PYRT_PLANE && type != PYRT_MESH && type != PYRT_INF_CYLINDER &&
-                    type != PYRT_INF_CONE;
+    bool recentre = PYRT_RECENTRED(type);
     bool xf = (flags & PYRT_FLAG_TRANSFORM) != 0 && type != PYRT_PLANE;
 #if PYRT_REAL_DOUBLE
     if (type == PYRT_INF_CONE) /* its double-double polish (infinite.cl) */
@@ -302,8 +306,7 @@ PYRT_FN vec3 pyrt_surface(wvec3 ow, wvec3 dw, vec3 pp, idxv k, idxv type, idxv p
     } else {
         f = pyrt_frame_gather(obj_r, offset);
     }
-    maskv recentre = type != PYRT_PLANE && type != PYRT_MESH && type != PYRT_INF_CYLINDER &&
-                     type != PYRT_INF_CONE;
+    maskv recentre = PYRT_RECENTRED(type);
     /* the hit point in the local frame of the loop (planes: world space, see plane.cl) */
     vec3 p = pp;
     maskv plane = type == PYRT_PLANE;
@@ -418,6 +421,26 @@ PYRT_FN void pyrt_offer_face(pyrt_best *b, realv t, int k, int f, vec2 bary, rea
  * normal (n, 3) real, world space, unit, outward (not flipped toward the ray), 0 on a miss;
  * front (n) uchar, 1 where dot(d, normal) < 0. Built with -D PYRT_WITH_SURFACE=0 (cast_rays(
  * surface=False)) only t, geom and prim are written (the others may be 1-element dummies). */
+/* Every face f (global index) of mesh object K in a BVH leaf that some lane of ACTIVE may
+ * reach with t in [T_LO, T_HI] (PYRT_BVH_WALK; STOP ends the walk): the block (the variadic
+ * rest) runs with the lanes' crossing `pyrt_t` of the local ray LR with face f (NaN: none)
+ * and its barycentric `pyrt_u`, `pyrt_v`. */
+#define PYRT_MESH_FACES(LR, K, ACTIVE, T_LO, T_HI, STOP, ...)                              \
+    {                                                                                       \
+        vec3 pyrt_inv = pyrt_slab_inverse((LR).d);                                          \
+        pyrt_shear pyrt_sh = triangle_shear((LR).d); /* once per ray, not per face */       \
+        PYRT_BVH_WALK((LR).o, pyrt_inv, obj_i[4 * (K) + 3], (ACTIVE), (T_LO), (T_HI), (STOP), { \
+            for (int f = pyrt_f0; f < pyrt_f1; f++) {                                       \
+                __global const real *pyrt_tri = tri_r + (size_t)f * 9;                      \
+                realv pyrt_u, pyrt_v;                                                       \
+                realv pyrt_t = triangle_intersect((LR).o, pyrt_sh, v3_uniform(pyrt_tri),     \
+                                                  v3_uniform(pyrt_tri + 3),                 \
+                                                  v3_uniform(pyrt_tri + 6), &pyrt_u, &pyrt_v); \
+                __VA_ARGS__                                                                 \
+            }                                                                               \
+        })                                                                                  \
+    }
+
 /* Object k's crossings offered to the closest-hit search. */
 PYRT_FN void pyrt_closest_object(pyrt_best *best, int k, pyrt_ray r, wvec3 ow, wvec3 dw,
                                  bool real_ray, maskv valid, pyrt_bound_ray bound,
@@ -431,16 +454,8 @@ PYRT_FN void pyrt_closest_object(pyrt_best *best, int k, pyrt_ray r, wvec3 ow, w
         return;
     pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags, real_ray);
     if (type == PYRT_MESH) {
-        vec3 inv = pyrt_slab_inverse(lr.d);
-        pyrt_shear pyrt_sh = triangle_shear(lr.d); /* once per ray, not per face */
-        PYRT_BVH_WALK(lr.o, inv, obj_i[4 * k + 3], valid, r.t_min, best->t, false, {
-            for (int f = pyrt_f0; f < pyrt_f1; f++) {
-                __global const real *v = tri_r + (size_t)f * 9;
-                realv u, vv;
-                realv t = triangle_intersect(lr.o, pyrt_sh, v3_uniform(v), v3_uniform(v + 3),
-                                             v3_uniform(v + 6), &u, &vv);
-                pyrt_offer_face(best, t, k, f, v2(u, vv), r.t_min, lr, tri_face);
-            }
+        PYRT_MESH_FACES(lr, k, valid, r.t_min, best->t, false, {
+            pyrt_offer_face(best, pyrt_t, k, f, v2(pyrt_u, pyrt_v), r.t_min, lr, tri_face);
         })
         return;
     }
@@ -654,18 +669,8 @@ PYRT_FN idxv pyrt_tally_object(int k, pyrt_ray r, wvec3 ow, wvec3 dw, maskv acti
         return count;
     pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags, true);
     if (type == PYRT_MESH) {
-        vec3 inv = pyrt_slab_inverse(lr.d);
-        pyrt_shear pyrt_sh = triangle_shear(lr.d); /* once per ray, not per face */
-        PYRT_BVH_WALK(lr.o, inv, obj_i[4 * k + 3], active, r.t_min, r.t_max,
-                      stop && !pyrt_any(active && count == 0), {
-            for (int f = pyrt_f0; f < pyrt_f1; f++) {
-                __global const real *v = tri_r + (size_t)f * 9;
-                realv u, vv;
-                realv t = triangle_intersect(lr.o, pyrt_sh, v3_uniform(v), v3_uniform(v + 3),
-                                             v3_uniform(v + 6), &u, &vv);
-                count += pyrt_in_window(t, r.t_min, r.t_max);
-            }
-        })
+        PYRT_MESH_FACES(lr, k, active, r.t_min, r.t_max, stop && !pyrt_any(active && count == 0),
+                        { count += pyrt_in_window(pyrt_t, r.t_min, r.t_max); })
         return count;
     }
     pyrt_crossings c;
@@ -746,20 +751,12 @@ __kernel void scene_list(PYRT_SCENE_ARGS, __global const long *offsets, __global
         __global const wide *rec = pyrt_record(obj_r, k);
         pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags, true);
         if (type == PYRT_MESH) {
-            vec3 inv = pyrt_slab_inverse(lr.d);
-            pyrt_shear pyrt_sh = triangle_shear(lr.d);
-            PYRT_BVH_WALK(lr.o, inv, obj_i[4 * k + 3], true, r.t_min, r.t_max, false, {
-                for (int f = pyrt_f0; f < pyrt_f1; f++) {
-                    __global const real *v = tri_r + (size_t)f * 9;
-                    real u, vv;
-                    real t = triangle_intersect(lr.o, pyrt_sh, v3_uniform(v), v3_uniform(v + 3),
-                                                v3_uniform(v + 6), &u, &vv);
-                    if (pyrt_t_in_window(t, r.t_min, r.t_max)) {
-                        vec3 n = pyrt_surface(ow, dw, v3_zero(), k, PYRT_MESH, f, t, v2(u, vv),
-                                              obj_i + 1, obj_r, tri_r, &uv);
-                        pyrt_list_put(first + count++, t, k, tri_face[f], n, t_out, geom_out,
-                                      prim_out, normal_out);
-                    }
+            PYRT_MESH_FACES(lr, k, true, r.t_min, r.t_max, false, {
+                if (pyrt_t_in_window(pyrt_t, r.t_min, r.t_max)) {
+                    vec3 n = pyrt_surface(ow, dw, v3_zero(), k, PYRT_MESH, f, pyrt_t,
+                                          v2(pyrt_u, pyrt_v), obj_i + 1, obj_r, tri_r, &uv);
+                    pyrt_list_put(first + count++, pyrt_t, k, tri_face[f], n, t_out, geom_out,
+                                  prim_out, normal_out);
                 }
             })
             continue;

@@ -64,6 +64,17 @@ def in_flight(cd: ComputeDevice) -> Iterator[None]:
         raise
 
 
+def launch(cd: ComputeDevice, kernel, n_items: int, local: int, args: list,
+           outputs: list[tuple[cl.Buffer, np.ndarray]]) -> None:
+    """Run ``kernel`` over ``n_items`` work-items (rounded up to work-groups of ``local``)
+    with ``args``, then read each (buffer, array) of ``outputs`` back, inside
+    :func:`in_flight`."""
+    with in_flight(cd):
+        kernel(cd.queue, (global_size(n_items, local),), (local,), *args)
+        for buf, arr in outputs:
+            read_back(cd, buf, arr)
+
+
 def global_size(n: int, local: int = 64) -> int:
     """``n`` rounded up to a multiple of the work-group size."""
     return ((n + local - 1) // local) * local

@@ -6,10 +6,10 @@ the range's first and last codes flips (found for every node of a level at once 
 ``searchsorted``), ranges of at most ``LEAF_SIZE`` triangles become leaves, and boxes are formed
 bottom-up level by level. Cost: a sort plus one vectorised pass per tree level.
 
-Layout (what kernels/bvh.h reads): node k has the box ``box[k] = (lo xyz, hi xyz)`` and
-``node[k] = (a, b)``: an inner node has children a and b (b > 0); a leaf holds the ``-b``
-triangles a, a + 1, … of the reordered triangle list. The root is node 0. ``order[i]`` is the
-original index of reordered triangle i.
+Layout (pack.py places it in the kernels' node records, kernels/triangle.cl): node k has the
+box ``box[k] = (lo xyz, hi xyz)`` and ``node[k] = (a, b)``: an inner node has children a and
+b (b > 0); a leaf holds the ``-b`` triangles a, a + 1, … of the reordered triangle list. The
+root is node 0. ``order[i]`` is the original index of reordered triangle i.
 """
 
 from __future__ import annotations

@@ -93,10 +93,7 @@ def camera_rays(frame: CameraFrame, width: int, height: int, *, first_pixel: int
     packed = np.concatenate([frame.location, frame.direction, frame.right, frame.up]).astype(dt)
     b_frame = buffers.input_buffer(cd, packed)
     b_rays = buffers.output_buffer(cd, rays)
-    with buffers.in_flight(cd):
-        prog.kernel("camera_rays")(cd.queue, (buffers.global_size(count),), (64,), b_frame,
-                                   np.int32(frame.orthographic), np.uint32(width),
-                                   np.uint32(height), np.uint64(first_pixel), np.uint64(count),
-                                   b_rays)
-        buffers.read_back(cd, b_rays, rays)
+    buffers.launch(cd, prog.kernel("camera_rays"), count, 64,
+                   [b_frame, np.int32(frame.orthographic), np.uint32(width), np.uint32(height),
+                    np.uint64(first_pixel), np.uint64(count), b_rays], [(b_rays, rays)])
     return rays

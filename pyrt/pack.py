@@ -183,6 +183,17 @@ def _widen(lo: np.ndarray, hi: np.ndarray, dtype) -> np.ndarray:
     return np.concatenate([lo_r, hi_r], axis=1)
 
 
+def _placed(node: np.ndarray, first_node: int, first_item: int) -> np.ndarray:
+    """A BVH's nodes (N, 2) with global indices, the BVH placed at node first_node of the
+    shared node buffer and its items from first_item on: inner nodes' children move by
+    first_node, leaves' first items by first_item."""
+    node = node.astype(np.int64)
+    inner = node[:, 1] > 0
+    node[inner] += first_node
+    node[~inner, 0] += first_item
+    return node.astype(np.int32)
+
+
 def _top_level(obj_r: np.ndarray, n_node: int, dtype):
     """The ``top`` array and, for scenes of TOP_LEVEL_MIN bounded objects or more, the nodes
     of a BVH over the objects' world bounding spheres (appended after the meshes' nodes)."""
@@ -196,13 +207,10 @@ def _top_level(obj_r: np.ndarray, n_node: int, dtype):
     tree = bvh_build.build_boxes(c - r, c + r, leaf_size=2)
     if tree.depth > bvh_build.MAX_DEPTH:
         return np.array([-1, 0]), None, None
-    first = 2 + len(free)
-    node = tree.node.astype(np.int64)
-    inner = node[:, 1] > 0
-    node[inner] += n_node
-    node[~inner, 0] += first
     top = np.concatenate([[n_node, len(free)], free, bounded[tree.order]])
-    return top, _widen(tree.box[:, :3], tree.box[:, 3:], dtype), node.astype(np.int32)
+    # leaves point into `top`, after the root, the unbounded count and the unbounded ids
+    return (top, _widen(tree.box[:, :3], tree.box[:, 3:], dtype),
+            _placed(tree.node, n_node, 2 + len(free)))
 
 
 def pack(objects: tuple[Geometry, ...], dtype, record_dtype,
@@ -241,15 +249,10 @@ def pack(objects: tuple[Geometry, ...], dtype, record_dtype,
                     cache[key] = (obj, (tri, face_ids, box, node))
             obj_i[k] = [TYPE_IDS["mesh"], flags, n_tri, n_node]
             placed[k] = (n_tri, n_node)
-            # global indices: leaves point into tri_r, inner nodes into the node records
-            inner = node[:, 1] > 0
-            node = node.astype(np.int64)
-            node[inner] += n_node
-            node[~inner, 0] += n_tri
             triangles.append(tri)
             faces_of.append(face_ids)
             boxes.append(box)
-            nodes.append(node.astype(np.int32))
+            nodes.append(_placed(node, n_node, n_tri))  # leaves point into tri_r
             n_tri += len(f)
             n_node += len(node)
             continue

@@ -121,8 +121,7 @@ class _Launch:
         if self.order is None:
             return
         for a in outputs:
-            if len(a) == self.n:
-                a[self.order] = a.copy()
+            a[self.order] = a.copy()
 
     def use_tiles(self, width: int) -> None:
         """4x4-tile packets over rows of ``width`` rays (0: none); chunks become whole 4-row
@@ -164,11 +163,9 @@ class _Launch:
         knl = self.program(n_lanes, surface).kernel(name)
         items = -(-(stop - start) // n_lanes)
         tile_w = self.tile_w if n_lanes == 16 else 0
-        with buffers.in_flight(self.cd):
-            knl(self.cd.queue, (buffers.global_size(items, LOCAL_SIZE),), (LOCAL_SIZE,),
-                *self.ray_args(start, stop, tile_w), *extra, *out_bufs)
-            for buf, arr in zip(out_bufs, outputs):
-                buffers.read_back(self.cd, buf, arr)
+        buffers.launch(self.cd, knl, items, LOCAL_SIZE,
+                       [*self.ray_args(start, stop, tile_w), *extra, *out_bufs],
+                       list(zip(out_bufs, outputs, strict=True)))
 
 
 def _hit_arrays(n: int, dt, surface: bool = True) -> list[np.ndarray]:

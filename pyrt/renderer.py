@@ -237,8 +237,8 @@ class Renderer:
         mirror_weight = np.empty(m, F32)
         may_reflect = level < self.desc.render.max_trace_level
         self._kernel("shade_hits", m,
-                     [*geo, hits.geometry_ids, np.uint64(m), self.materials, self.light_pos, self.light_par,
-                      np.int32(n_l), occluded, self.ambient_light,
+                     [*geo, hits.geometry_ids, np.uint64(m), self.materials, self.light_pos,
+                      self.light_par, np.int32(n_l), occluded, self.ambient_light,
                       np.ascontiguousarray(weight, F32), np.int32(may_reflect),
                       np.float32(self.desc.render.adc_bailout)],
                      [colour, normal, mirror, mirror_weight])
@@ -261,11 +261,8 @@ class Renderer:
             return buffers.input_buffer(cd, np.ascontiguousarray(a)) \
                 if isinstance(a, np.ndarray) else a
         outs = [buffers.inout_buffer(cd, o) for o in outputs]
-        with buffers.in_flight(cd):
-            self._program.kernel(name)(cd.queue, (buffers.global_size(m),), (64,),
-                                       *[arg(a) for a in args], *outs)
-            for buf, arr in zip(outs, outputs):
-                buffers.read_back(cd, buf, arr)
+        buffers.launch(cd, self._program.kernel(name), m, 64, [*map(arg, args), *outs],
+                       list(zip(outs, outputs, strict=True)))
 
 
 def image_size(name: str, value) -> int:

@@ -33,12 +33,8 @@ def _run(matrix: np.ndarray, values, kind: int, name: str, dtype, device) -> np.
     b_out = buffers.output_buffer(cd, out)
     b_m = buffers.input_buffer(cd, m)
     n = flat.shape[0]
-    with buffers.in_flight(cd):
-        program.kernel("transform_apply")(
-            cd.queue, (buffers.global_size(n),), (64,), b_in, b_out, b_m, np.int32(kind),
-            np.uint64(n)
-        )
-        buffers.read_back(cd, b_out, out)
+    buffers.launch(cd, program.kernel("transform_apply"), n, 64,
+                   [b_in, b_out, b_m, np.int32(kind), np.uint64(n)], [(b_out, out)])
     return out.reshape(vals.shape)
 
 

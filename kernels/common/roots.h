@@ -19,7 +19,7 @@ PYRT_FN void pyrt_solve_quadratic(realv a, realv h, realv c, realv *t1, realv *t
     realv disc = h * h - a * c;
     realv s = pyrt_sqrt(pyrt_max(disc, (realv)R(0.0)));
     realv q = -(h + pyrt_copysign(s, h));
-    realv r1 = q * (R(1.0) / a); /* 1/a is often at hand (pyrt_local_real) */
+    realv r1 = q / a;
     realv r2 = c / q;
     maskv ok = disc > R(0.0) && a != R(0.0) && q != R(0.0);
     *t1 = ok ? pyrt_min(r1, r2) : (realv)NAN;
