@@ -497,8 +497,39 @@ PYRT_FN void pyrt_closest_object(pyrt_best *best, int k, pyrt_ray r, wvec3 ow, w
         })                                                                                  \
     }
 
-/* The closest hit of work-item w's lanes (ray r; ow, dw: the same ray in `wide`, more exact
- * than r unless real_ray) and its outputs; shared by scene_closest_hit and scene_camera_hit. */
+/* The closest crossing of each lane's ray r (ow, dw: the same ray in `wide`, more exact than r
+ * unless real_ray): what pyrt_closest stores and the renderer (render.cl) shades. */
+PYRT_FN pyrt_best pyrt_find_closest(pyrt_ray r, wvec3 ow, wvec3 dw, bool real_ray,
+                                    __global const int *obj_i, __global const wide *obj_r,
+                                    const int n_obj, __global const real *tri_r,
+                                    __global const real *bvh, __global const int *tri_face,
+                                    __global const int *top)
+{
+    pyrt_best best;
+    best.t = r.t_max;
+    best.tl = (realv)R(0.0);
+    best.k = best.type = best.part = (idxv)(-1);
+    best.bary = v2((realv)R(0.0), (realv)R(0.0));
+    best.p = v3_zero();
+    maskv valid = pyrt_ray_valid(r);
+    pyrt_bound_ray bound = pyrt_bound_prep(r, n_obj);
+    PYRT_FOR_OBJECTS(k, r, valid, best.t, false, {
+        pyrt_closest_object(&best, k, r, ow, dw, real_ray, valid, bound, obj_i, obj_r, tri_r,
+                            bvh, tri_face);
+    })
+    return best;
+}
+
+/* A mesh hit's primitive id is the face index within its mesh; other parts are as found. */
+PYRT_FN idxv pyrt_primitive_id(pyrt_best best, __global const int *tri_face)
+{
+    maskv mesh = best.type == PYRT_MESH;
+    if (!pyrt_any(mesh))
+        return best.part;
+    return mesh ? pyrt_gather_int(tri_face, mesh ? best.part : (idxv)0) : best.part;
+}
+
+/* The closest hit of work-item w's lanes and its outputs (scene_closest_hit). */
 PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, bool real_ray,
                           __global const int *obj_i,
                           __global const wide *obj_r, const int n_obj,
@@ -510,29 +541,13 @@ PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, bool real_ra
                           __global uchar *hit_out, __global real *uv_out,
                           __global real *normal_out, __global uchar *front_out)
 {
-    pyrt_best best;
-    best.t = r.t_max;
-    best.tl = (realv)R(0.0);
-    best.k = best.type = best.part = (idxv)(-1);
-    best.bary = v2((realv)R(0.0), (realv)R(0.0));
-    best.p = v3_zero();
-    vec2 none = best.bary;
-    maskv valid = pyrt_ray_valid(r);
-    pyrt_bound_ray bound = pyrt_bound_prep(r, n_obj);
-    PYRT_FOR_OBJECTS(k, r, valid, best.t, false, {
-        pyrt_closest_object(&best, k, r, ow, dw, real_ray, valid, bound, obj_i, obj_r, tri_r,
-                            bvh, tri_face);
-    })
+    pyrt_best best = pyrt_find_closest(r, ow, dw, real_ray, obj_i, obj_r, n_obj, tri_r, bvh,
+                                       tri_face, top);
     maskv hit = best.k >= 0 && pyrt_ray_valid(r);
     /* lanes that missed take a lane that hit's object, so that the surface stage sees one
      * object whenever all hits are on one */
     idxv k_safe = hit ? best.k : (idxv)pyrt_reduce_max(hit ? best.k : (idxv)0);
-    /* a mesh's primitive id is the face index within the mesh */
-    idxv prim = best.part;
-    if (pyrt_any(best.type == PYRT_MESH)) {
-        maskv mesh = best.type == PYRT_MESH;
-        prim = mesh ? pyrt_gather_int(tri_face, mesh ? best.part : (idxv)0) : best.part;
-    }
+    idxv prim = pyrt_primitive_id(best, tri_face);
     realv t_hit = hit ? best.t : (realv)INFINITY;
     idxv geom = hit ? best.k : (idxv)(-1);
     prim = hit ? prim : (idxv)(-1);
@@ -583,71 +598,6 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
                  front_out);
 }
 
-/* Camera rays made here, in `wide`, then intersected: POV-Ray's pixel centres (camera.cl has
- * the formulas) for pixels first_pixel + i, i < n_rays. A float32 build thus starts from the
- * double-precision ray, as POV-Ray does, rather than from its float32 rounding: near a plane's
- * horizon the distance to the plane is that rounding's error divided by the grazing angle.
- * ray_o and ray_d are not read; t_min/t_max are. frame: location, direction, right, up (12
- * wide). The rays, rounded to real, are also written to rays_out (n, 6) for shading. */
-__kernel void scene_camera_hit(PYRT_SCENE_ARGS, __global const wide *frame,
-                               const int orthographic, const uint width, const uint height,
-                               const ulong first_pixel, __global real *t_out,
-                               __global int *geom_out, __global int *prim_out,
-                               __global uchar *hit_out, __global real *uv_out,
-                               __global real *normal_out, __global uchar *front_out,
-                               __global real *rays_out)
-{
-    size_t w = get_global_id(0);
-    pyrt_ray r = PYRT_LOAD_RAYS(w);
-    widev col, row;
-#if PYRT_LANES == 1
-    {
-        ulong p = first_pixel + PYRT_RAY_INDEX(w, 0);
-        col = (wide)(p % width);
-        row = (wide)(p / width);
-    }
-#else
-    PYRT_FOR_LANES(l) {
-        ulong p = first_pixel + PYRT_RAY_INDEX(w, l);
-        col[l] = (wide)(p % width);
-        row[l] = (wide)(p / width);
-    }
-#endif
-    widev x0 = (col + (wide)0.5) / (wide)width - (wide)0.5;
-    widev y0 = (wide)0.5 - (row + (wide)0.5) / (wide)height;
-    wvec3 loc = w3_rec(frame), dir = w3_rec(frame + 3);
-    wvec3 side = w3_madd(w3_scale(w3_rec(frame + 6), x0), y0, w3_rec(frame + 9));
-    wvec3 ow = loc, dw = dir;
-    if (orthographic)
-        ow = w3(loc.x + side.x, loc.y + side.y, loc.z + side.z);
-    else
-        dw = w3(dir.x + side.x, dir.y + side.y, dir.z + side.z);
-    dw = w3_scale(dw, (wide)1.0 / pyrt_sqrt_w(w3_dot(dw, dw)));
-    r.o = v3_of(ow);
-    r.d = v3_of(dw);
-    pyrt_closest(w, r, ow, dw, false, obj_i, obj_r, n_obj, tri_r, bvh, tri_face, top,
-                 tile_w, n_rays,
-                 t_out, geom_out, prim_out, hit_out, uv_out, normal_out, front_out);
-    PYRT_STORE_LANES(w, {
-        rays_out[6 * i] = PYRT_AT(r.o.x);
-        rays_out[6 * i + 1] = PYRT_AT(r.o.y);
-        rays_out[6 * i + 2] = PYRT_AT(r.o.z);
-        rays_out[6 * i + 3] = PYRT_AT(r.d.x);
-        rays_out[6 * i + 4] = PYRT_AT(r.d.y);
-        rays_out[6 * i + 5] = PYRT_AT(r.d.z);
-    }, {
-        PYRT_FOR_LANES(l) {
-            size_t i = i0 + l;
-            rays_out[6 * i] = r.o.x[l];
-            rays_out[6 * i + 1] = r.o.y[l];
-            rays_out[6 * i + 2] = r.o.z[l];
-            rays_out[6 * i + 3] = r.d.x[l];
-            rays_out[6 * i + 4] = r.d.y[l];
-            rays_out[6 * i + 5] = r.d.z[l];
-        }
-    })
-}
-
 /* ---- any hit and count ------------------------------------------------------------------ */
 PYRT_FN idxv pyrt_in_window(realv t, realv t_min, realv t_max)
 {
@@ -681,9 +631,11 @@ PYRT_FN idxv pyrt_tally_object(int k, pyrt_ray r, wvec3 ow, wvec3 dw, maskv acti
            pyrt_in_window(pyrt_world_t(lr, c.t3), r.t_min, r.t_max);
 }
 
+/* casts: null, or one flag per object, 0 where its crossings do not count (the renderer's
+ * no_shadow objects for shadow rays). */
 PYRT_FN idxv pyrt_tally(pyrt_ray r, __global const int *obj_i, __global const wide *obj_r,
                         int n_obj, __global const real *tri_r, __global const real *bvh,
-                        __global const int *top, bool stop)
+                        __global const int *top, bool stop, __global const uchar *casts)
 {
     wvec3 ow = w3_of(r.o), dw = w3_of(r.d);
     idxv count = (idxv)0;
@@ -693,8 +645,9 @@ PYRT_FN idxv pyrt_tally(pyrt_ray r, __global const int *obj_i, __global const wi
     pyrt_bound_ray bound = pyrt_bound_prep(r, n_obj);
     PYRT_FOR_OBJECTS(k, r, stop ? valid && count == 0 : valid, r.t_max,
                      stop && !pyrt_any(valid && count == 0), {
-        count += pyrt_tally_object(k, r, ow, dw, stop ? valid && count == 0 : valid, bound,
-                                   obj_i, obj_r, tri_r, bvh, stop);
+        if (casts == 0 || casts[k])
+            count += pyrt_tally_object(k, r, ow, dw, stop ? valid && count == 0 : valid, bound,
+                                       obj_i, obj_r, tri_r, bvh, stop);
     })
     return valid ? count : (idxv)0;
 }
@@ -703,7 +656,7 @@ PYRT_FN idxv pyrt_tally(pyrt_ray r, __global const int *obj_i, __global const wi
 __kernel void scene_any_hit(PYRT_SCENE_ARGS, __global uchar *occluded_out)
 {
     size_t w = get_global_id(0);
-    idxv count = pyrt_tally(PYRT_LOAD_RAYS(w), obj_i, obj_r, n_obj, tri_r, bvh, top, true);
+    idxv count = pyrt_tally(PYRT_LOAD_RAYS(w), obj_i, obj_r, n_obj, tri_r, bvh, top, true, 0);
     PYRT_STORE_LANES(w, { occluded_out[i] = PYRT_AT(count) > 0 ? 1 : 0; },
                      { pyrt_store_uchar_block(count > 0 ? (idxv)1 : (idxv)0, occluded_out + i0); })
 }
@@ -712,7 +665,7 @@ __kernel void scene_any_hit(PYRT_SCENE_ARGS, __global uchar *occluded_out)
 __kernel void scene_count(PYRT_SCENE_ARGS, __global int *count_out)
 {
     size_t w = get_global_id(0);
-    idxv count = pyrt_tally(PYRT_LOAD_RAYS(w), obj_i, obj_r, n_obj, tri_r, bvh, top, false);
+    idxv count = pyrt_tally(PYRT_LOAD_RAYS(w), obj_i, obj_r, n_obj, tri_r, bvh, top, false, 0);
     PYRT_STORE_LANES(w, { count_out[i] = (int)PYRT_AT(count); },
                      { pyrt_store_int_block(count, count_out + i0); })
 }

@@ -48,6 +48,19 @@ def _has_bvh(packed: PackedScene) -> bool:
     return bool((packed.obj_i[:, 0] == TYPE_IDS["mesh"]).any()) or int(packed.top[0]) >= 0
 
 
+def scene_arguments(scene, dt: np.dtype, cd: ComputeDevice) -> tuple[PackedScene, list]:
+    """The scene packed for ``dt`` kernels on ``cd`` and its kernel arguments in the order of
+    kernels/scene.cl (obj_i, obj_r, n_obj, tri_r, bvh, tri_face, top)."""
+    # object records are kept in the kernels' `wide` type (kernels/common/math.h)
+    rec_dt = np.dtype(np.float64 if dt == np.float64 or cd.has_fp64 else np.float32)
+    packed = scene._pack(dt, rec_dt)
+    bufs = [buffers.input_buffer(cd, a) for a in (packed.obj_i, packed.obj_r)]
+    bufs.append(np.int32(len(scene)))
+    bufs += [buffers.input_buffer(cd, a) for a in
+             (packed.tri_r, packed.bvh, packed.tri_face, packed.top)]
+    return packed, bufs
+
+
 def _chunk_size(cd: ComputeDevice, chunk_size) -> int:
     if chunk_size is None:
         # at most ~1/16 of the largest allocation for the biggest per-ray buffer
@@ -75,20 +88,12 @@ class _Launch:
             return
         self.cd = get_device(device)
         self.chunk = _chunk_size(self.cd, chunk_size)
-        # object records are kept in the kernels' `wide` type (kernels/common/math.h)
-        rec_dt = np.dtype(np.float64 if self.dt == np.float64 or self.cd.has_fp64
-                          else np.float32)
-        packed = scene._pack(self.dt, rec_dt)
+        packed, self.scene_args = scene_arguments(scene, self.dt, self.cd)
         self.packed = packed
-        self.n_obj = len(scene)
         self.lanes = lanes(self.cd)
         self.programs = {}
         self.precision = precision
-        self.scene_bufs = [buffers.input_buffer(self.cd, a) for a in
-                           (packed.obj_i, packed.obj_r)]
         self.use_tiles(_tile_width(self.batch.shape, self.lanes, packed))
-        self.mesh_bufs = [buffers.input_buffer(self.cd, a) for a in
-                          (packed.tri_r, packed.bvh, packed.tri_face, packed.top)]
         self.may_reorder = (reorder and self.lanes > 1 and not self.tile_w and _has_bvh(packed)
                             and coherence.incoherent(self.batch, len(packed.bvh)))
 
@@ -151,9 +156,7 @@ class _Launch:
                      np.uint32(src.offset)]
         for src in (b.tmin, b.tmax):
             args += [buffers.input_buffer(self.cd, src.chunk(start, stop)), np.uint32(src.stride)]
-        obj_i, obj_r = self.scene_bufs
-        args += [obj_i, obj_r, np.int32(self.n_obj), *self.mesh_bufs, np.uint32(tile_w),
-                 np.uint64(stop - start)]
+        args += [*self.scene_args, np.uint32(tile_w), np.uint64(stop - start)]
         return args
 
     def run(self, name: str, start: int, stop: int, outputs: list[np.ndarray], extra=(),
@@ -250,26 +253,3 @@ def list_intersections(scene, rays, origins, directions, tmin, tmax, dtype, devi
         "ray_splits": splits, "ray_ids": np.repeat(np.arange(job.n, dtype=np.int64), counts),
         "t_hit": t, "geometry_ids": geom, "primitive_ids": prim, "primitive_normals": normal,
     })
-
-
-def camera_hits(scene, frame, width: int, height: int, first_pixel: int, count: int, tmin,
-                dtype, device) -> tuple[Hits, np.ndarray]:
-    """Closest hits of the camera rays of pixels first_pixel .. first_pixel + count − 1
-    (kernels/scene.cl, scene_camera_hit: the rays are made in the kernel's wide precision),
-    and those rays rounded to ``dtype``, (count, 6)."""
-    # a stand-in batch of one broadcast ray: the kernel reads only its t window
-    job = _Launch(scene, None, np.zeros(3), np.array([0.0, 0.0, 1.0]), tmin, np.inf, dtype,
-                  device, None)
-    job.n = count
-    out = _hit_arrays(count, job.dt)
-    rays = np.empty((count, 6), job.dt)
-    packed = np.concatenate([frame.location, frame.direction, frame.right, frame.up])
-    frame_buf = buffers.input_buffer(job.cd, np.ascontiguousarray(packed, job.packed.obj_r.dtype))
-    # pixel tiles when the block is whole 4-row bands of a width divisible by 4
-    aligned = width % 4 == 0 and first_pixel % width == 0 and count % (4 * width) == 0
-    job.use_tiles(width if aligned and job.lanes == 16 else 0)
-    for s, e in job.chunks():
-        job.run("scene_camera_hit", s, e, [a[s:e] for a in out] + [rays[s:e]],
-                extra=[frame_buf, np.int32(frame.orthographic), np.uint32(width),
-                       np.uint32(height), np.uint64(first_pixel + s)])
-    return _hits(out, (count,)), rays

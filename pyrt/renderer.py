@@ -1,9 +1,10 @@
 """Rendering a scene file with pyrt's kernels: POV-Ray 3.7's camera and classic lighting.
 
-Per block of image rows: camera rays made and intersected in one kernel (``scene_camera_hit``,
-in the kernels' wide precision); then, per generation of rays, ``kernels/shade.cl`` with
-POV-Ray's classic model (povray-semantics §4) with colour math in
-float32, linear (``assumed_gamma 1.0``):
+Per block of image rows, one launch of ``render_block`` (``kernels/render.cl``) takes every
+pixel through all its rays: the camera ray (made in the kernels' wide precision), its closest
+hit, one shadow ray per light, the shading and the mirror reflections, so that nothing returns
+to the host between generations of rays. POV-Ray's classic model (povray-semantics §4), colour
+math linear (``assumed_gamma 1.0``):
 
     colour = C·ambient·ambient_light + C·emission
            + Σ lights, N·L ≥ 1e-10, not shadowed:
@@ -13,9 +14,9 @@ float32, linear (``assumed_gamma 1.0``):
            + reflection · trace(P, R)               (up to max_trace_level, adc_bailout)
 
 N is the geometric normal flipped to face the ray. Shadow rays go from P towards each light
-through ``Scene.test_occlusions`` with t in (1e-3, dist − 1e-3) (SMALL/SHADOW_TOLERANCE), on
-the objects not marked ``no_shadow``; camera and reflected rays count hits with t > 1e-4
-(MIN_ISECT_DEPTH). A ray that misses gets the background colour.
+with t in (1e-3, dist − 1e-3) (SMALL/SHADOW_TOLERANCE) and meet only the objects not marked
+``no_shadow``; camera and reflected rays count hits with t > 1e-4 (MIN_ISECT_DEPTH). A ray
+that misses gets the background colour.
 """
 
 from __future__ import annotations
@@ -27,12 +28,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import buffers
-from .camera import CameraFrame, camera_frame
+from .camera import camera_frame
 from .device import DeviceLike, get_device
 from .imageio import AOV_NAMES
 from .precision import resolve_dtype
 from .programs import get_program
-from .queries import camera_hits
+from .queries import LOCAL_SIZE, lanes, scene_arguments
 from .scenefile import Finish, SceneDescription
 
 MIN_ISECT_DEPTH = 1e-4    # POV-Ray configbackend.h: no hit nearer than this
@@ -107,9 +108,9 @@ def parse_aovs(names) -> tuple[str, ...]:
     return tuple(n for n in AOV_NAMES if n in names)
 
 
-def material_records(desc: SceneDescription) -> tuple[np.ndarray, np.ndarray]:
-    """(the (n, 19) float32 records kernels/shade.cl reads, at its M_* offsets; the (n, 3)
-    reflectivities the host adds mirror colours with), one row per geometry id."""
+def material_records(desc: SceneDescription) -> np.ndarray:
+    """The (n, 19) float32 records kernels/render.cl reads at its M_* offsets, one row per
+    geometry id."""
     objs = desc.objects
     n = max(len(objs), 1)
 
@@ -128,11 +129,11 @@ def material_records(desc: SceneDescription) -> tuple[np.ndarray, np.ndarray]:
         *(scalar([getattr(f, k) for f in finishes], 0)
           for k in ("diffuse", "brilliance", "phong", "phong_size", "specular")),
         scalar([1.0 / f.roughness for f in finishes], 1), reflection.max(axis=1)])
-    return np.ascontiguousarray(records, F32), reflection
+    return np.ascontiguousarray(records, F32)
 
 
 class Renderer:
-    """Everything a render needs, built once: geometry, shadow casters, materials, camera."""
+    """Everything a render needs, built once: geometry, shadow casters, materials, lights."""
 
     def __init__(self, desc: SceneDescription, *, dtype=np.float32,
                  device: DeviceLike = None) -> None:
@@ -140,20 +141,20 @@ class Renderer:
         self.dt, self.precision = resolve_dtype(dtype)
         self.device = get_device(device)
         self.scene = desc.build()
-        casters = [o for o in desc.objects if not o.no_shadow]
-        self.shadow_scene = (self.scene if len(casters) == len(desc.objects)
-                             else desc.build(shadow_casters_only=True))
-        self.has_casters = bool(casters)
+        # per geometry id: whether shadow rays meet it (no_shadow objects do not)
+        self.casts = np.array([not o.no_shadow for o in desc.objects] or [False], np.uint8)
+        self.has_casters = bool(self.casts.any())
         r = desc.render
-        self.background = np.asarray(r.background, F32)
-        self.ambient_light = np.ascontiguousarray(r.ambient_light, F32)
+        self.shading = np.array([*np.broadcast_to(np.asarray(r.ambient_light, np.float64), 3),
+                                 *np.broadcast_to(np.asarray(r.background, np.float64), 3),
+                                 r.adc_bailout], F32)
         self.lights = desc.lights
         self.light_pos = np.array([li.location for li in self.lights] or [(0, 0, 0)],
                                   self.dt).reshape(-1)
         self.light_par = np.array([(*li.color, li.fade_distance, li.fade_power,
                                     float(li.shadowless)) for li in self.lights]
                                   or [(0,) * 6], F32).reshape(-1)
-        self.materials, self.reflection = material_records(desc)
+        self.materials = material_records(desc)
         self._program = None
 
     # -- the image ---------------------------------------------------------------------------
@@ -170,14 +171,32 @@ class Renderer:
             distance=np.empty(n, F32), normal=np.empty((n, 3), F32),
             geometry_id=np.empty(n, np.int32), primitive_id=np.empty(n, np.int32),
             stats=RenderStats(w, h))
+        cd = self.device
+        if self._program is None:  # a cold build is not trace time
+            options = ("-D", f"PYRT_HAS_FP64={int(cd.has_fp64)}",
+                       "-D", f"PYRT_LANES={lanes(cd)}")
+            self._program = get_program(cd, "render", self.precision, options)
         start = time.perf_counter()
-        # blocks of whole rows, a multiple of 4 of them, so camera packets can be 4x4 tiles
+        packed, scene_args = scene_arguments(self.scene, self.dt, cd)
+        # the camera frame in the kernels' wide type, as the object records
+        packed_frame = np.concatenate([frame.location, frame.direction, frame.right, frame.up])
+        setup = [
+            buffers.input_buffer(cd, np.ascontiguousarray(packed_frame, packed.obj_r.dtype)),
+            np.int32(frame.orthographic), np.uint32(w), np.uint32(h)]
+        shade = [buffers.input_buffer(cd, self.materials), buffers.input_buffer(cd, self.casts),
+                 np.int32(self.has_casters), buffers.input_buffer(cd, self.light_pos),
+                 buffers.input_buffer(cd, self.light_par), np.int32(len(self.lights)),
+                 buffers.input_buffer(cd, self.shading),
+                 np.int32(self.desc.render.max_trace_level)]
+        # blocks of whole rows, a multiple of 4 of them, so that packets can be 4x4 tiles
         rows = max(4, BLOCK_PIXELS // w // 4 * 4)
         for row in range(0, h, rows):
             first, count = row * w, min(rows, h - row) * w
-            self._block(frame, w, h, first, count, out)
+            tile_w = w if lanes(cd) == 16 and w % 4 == 0 and count % (4 * w) == 0 else 0
+            self._block(scene_args, tile_w, setup, first, count, shade, out)
             if progress is not None:
                 progress(first + count, n)
+        out.stats.primary_rays = n
         out.stats.trace_seconds = out.stats.wall_seconds = time.perf_counter() - start
         for name in ("beauty", "normal"):
             setattr(out, name, getattr(out, name).reshape(h, w, 3))
@@ -185,84 +204,30 @@ class Renderer:
             setattr(out, name, getattr(out, name).reshape(h, w))
         return out
 
-    def _block(self, frame: CameraFrame, w: int, h: int, first: int, count: int,
-               out: RenderResult) -> None:
-        # camera rays made and intersected in one kernel, in its wide precision
-        hits, rays = camera_hits(self.scene, frame, w, h, first, count, MIN_ISECT_DEPTH,
-                                 self.dt, self.device)
-        part = slice(first, first + count)
-        # the camera generation shades straight into the image's rows
-        self._trace(rays, 1, np.ones(count, F32), out.stats, out.beauty[part],
-                    normal=out.normal[part], hits=hits)
-        out.stats.primary_rays += count
-        out.alpha[part] = hits.hit
-        out.distance[part] = hits.t_hit
-        out.geometry_id[part] = hits.geometry_ids
-        out.primitive_id[part] = hits.primitive_ids
-
-    # -- one generation of rays -----------------------------------------------------------
-    def _trace(self, rays: np.ndarray, level: int, weight: np.ndarray, stats: RenderStats,
-               colour: np.ndarray, normal: np.ndarray | None = None, hits=None) -> None:
-        """Shade ``rays`` (n, 6) traced at ``level`` (1 = camera) into ``colour`` (n, 3)
-        float32, C-contiguous; ``normal`` receives the shading normals (0 on a miss).
-        ``hits``: the rays' closest hits when already known."""
-        if hits is None:
-            hits = self.scene.cast_rays(rays=rays, tmin=MIN_ISECT_DEPTH, dtype=self.dt,
-                                        device=self.device)
-        n = len(rays)
-        colour[:] = self.background
-        if normal is not None:
-            normal[:] = 0
-        idx = np.flatnonzero(hits.hit).astype(np.int32)
-        m = idx.size
-        if not m:
-            return
-        geo = (rays, idx, hits.t_hit, hits.primitive_normals)
-        n_l = len(self.lights)
-        occluded = np.zeros(max(m * n_l, 1), np.uint8)
-        if self.lights and self.has_casters:
-            shadow_rays = np.empty((m * n_l, 6), self.dt)
-            shadow_tmax = np.empty(m * n_l, self.dt)
-            self._kernel("shade_shadow_rays", m, [*geo, np.uint64(m), self.light_pos,
-                         self.light_par, np.int32(n_l)], [shadow_rays, shadow_tmax])
-            # empty windows (light behind the surface, shadowless light) cost the any-hit
-            # kernel nothing: no compaction needed
-            stats.shadow_rays += int(np.count_nonzero(shadow_tmax > SHADOW_TOLERANCE))
-            occluded = self.shadow_scene.test_occlusions(
-                rays=shadow_rays, tmin=SHADOW_TOLERANCE, tmax=shadow_tmax, dtype=self.dt,
-                device=self.device).view(np.uint8)
-        if normal is None:
-            normal = np.empty((n, 3), F32)  # written at the hits, then dropped
-        mirror = np.empty((m, 6), self.dt)
-        mirror_weight = np.empty(m, F32)
-        may_reflect = level < self.desc.render.max_trace_level
-        self._kernel("shade_hits", m,
-                     [*geo, hits.geometry_ids, np.uint64(m), self.materials, self.light_pos,
-                      self.light_par, np.int32(n_l), occluded, self.ambient_light,
-                      np.ascontiguousarray(weight, F32), np.int32(may_reflect),
-                      np.float32(self.desc.render.adc_bailout)],
-                     [colour, normal, mirror, mirror_weight])
-        k = np.flatnonzero(mirror_weight > 0)
-        if k.size:
-            stats.reflected_rays += k.size
-            sub = np.empty((k.size, 3), F32)
-            self._trace(mirror[k], level + 1, mirror_weight[k], stats, sub)
-            ik = idx[k]
-            colour[ik] += self.reflection[hits.geometry_ids[ik]] * sub
-
-    def _kernel(self, name: str, m: int, args: list, outputs: list) -> None:
-        """Run a shade.cl kernel over ``m`` hits: its arguments in order (arrays are
-        uploaded), then the outputs (read-write: shade_hits writes only the hit entries of its
-        full-size outputs)."""
+    def _block(self, scene_args: list, tile_w: int, setup: list, first: int, count: int,
+               shade: list, out: RenderResult) -> None:
+        """Pixels first .. first + count − 1, one launch, into ``out``'s rows."""
         cd = self.device
-        if self._program is None:
-            self._program = get_program(cd, "shade", self.precision)
-        def arg(a):
-            return buffers.input_buffer(cd, np.ascontiguousarray(a)) \
-                if isinstance(a, np.ndarray) else a
-        outs = [buffers.inout_buffer(cd, o) for o in outputs]
-        buffers.launch(cd, self._program.kernel(name), m, 64, [*map(arg, args), *outs],
-                       list(zip(outs, outputs, strict=True)))
+        part = slice(first, first + count)
+        reals = [out.beauty[part], out.alpha[part], out.distance[part], out.normal[part]]
+        if self.dt != F32:  # the kernel writes reals; the result is float32
+            reals = [np.empty(a.shape, self.dt) for a in reals]
+        per_item = lanes(cd)
+        items = -(-count // per_item)
+        counts = np.zeros((buffers.global_size(items, LOCAL_SIZE), 2), np.int32)
+        outputs = [*reals, out.geometry_id[part], out.primitive_id[part], counts]
+        out_bufs = [buffers.output_buffer(cd, a) for a in outputs]
+        args = [*scene_args, np.uint32(tile_w), np.uint64(count), *setup, np.uint64(first),
+                *shade, *out_bufs]
+        buffers.launch(cd, self._program.kernel("render_block"), items, LOCAL_SIZE, args,
+                       list(zip(out_bufs, outputs, strict=True)))
+        if self.dt != F32:
+            for dst, src in zip((out.beauty[part], out.alpha[part], out.distance[part],
+                                 out.normal[part]), reals, strict=True):
+                dst[:] = src
+        totals = counts.sum(axis=0, dtype=np.int64)
+        out.stats.shadow_rays += int(totals[0])
+        out.stats.reflected_rays += int(totals[1])
 
 
 def image_size(name: str, value) -> int:

@@ -52,7 +52,7 @@ typedef float real;
 
 #define PYRT_PI R(3.14159265358979323846)
 
-/* Colours are float32 whatever the precision of the geometry, as in POV-Ray (shade.cl). */
+/* Material and light records are float32 whatever the precision of the geometry (render.cl). */
 typedef float colour_t;
 
 /* A float32 build may still widen a sensitive step to double where the device has fp64
