@@ -22,6 +22,7 @@
  * L_STRIDE floats (colour, fade_distance, fade_power, shadowless); `shading` holds
  * ambient_light (3), background (3) and adc_bailout (1).
  */
+#define PYRT_NO_SCENE_KERNELS
 #include "scene.cl"
 
 #define M_PIGMENT 0

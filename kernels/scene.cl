@@ -586,6 +586,7 @@ PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, bool real_ra
 #endif
 }
 
+#ifndef PYRT_NO_SCENE_KERNELS /* render.cl includes this file for its routines only */
 __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global int *geom_out,
                                 __global int *prim_out, __global uchar *hit_out,
                                 __global real *uv_out, __global real *normal_out,
@@ -597,6 +598,7 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
                  top, tile_w, n_rays, t_out, geom_out, prim_out, hit_out, uv_out, normal_out,
                  front_out);
 }
+#endif
 
 /* ---- any hit and count ------------------------------------------------------------------ */
 PYRT_FN idxv pyrt_in_window(realv t, realv t_min, realv t_max)
@@ -652,6 +654,7 @@ PYRT_FN idxv pyrt_tally(pyrt_ray r, __global const int *obj_i, __global const wi
     return valid ? count : (idxv)0;
 }
 
+#ifndef PYRT_NO_SCENE_KERNELS
 /* Output: occluded (n) uchar, 1 when any crossing lies in the window. */
 __kernel void scene_any_hit(PYRT_SCENE_ARGS, __global uchar *occluded_out)
 {
@@ -669,11 +672,12 @@ __kernel void scene_count(PYRT_SCENE_ARGS, __global int *count_out)
     PYRT_STORE_LANES(w, { count_out[i] = (int)PYRT_AT(count); },
                      { pyrt_store_int_block(count, count_out + i0); })
 }
+#endif
 
 /* ---- the list of crossings (built with PYRT_LANES = 1) ---------------------------------- */
 /* Ray i's crossings go to the CSR slots from offsets[i] (a scan of scene_count), sorted by
  * (t, geometry id, part): a deterministic order. */
-#if PYRT_LANES == 1
+#if PYRT_LANES == 1 && !defined(PYRT_NO_SCENE_KERNELS)
 PYRT_FN void pyrt_list_put(long s, real t, int gid, int part, vec3 n, __global real *t_out,
                            __global int *geom_out, __global int *prim_out,
                            __global real *normal_out)

@@ -94,6 +94,20 @@ def quantize(encoded: np.ndarray, bits: int) -> np.ndarray:
     return q.astype(np.uint8 if bits == 8 else np.uint16)
 
 
+def encoded_pixels(beauty: np.ndarray, alpha: np.ndarray | None, bits: int) -> np.ndarray:
+    """``quantize(srgb_encode(beauty))`` (with ``quantize(alpha)`` as a fourth channel when
+    given), a band of rows at a time: the temporaries stay small and are reused, where whole-
+    image ones are fresh pages each (3-4x slower for a 1024x768 image in a new process)."""
+    h, w = beauty.shape[:2]
+    out = np.empty((h, w, 3 if alpha is None else 4), np.uint8 if bits == 8 else np.uint16)
+    rows = max(1, (1 << 16) // max(w, 1))
+    for r in range(0, h, rows):
+        out[r:r + rows, :, :3] = quantize(srgb_encode(beauty[r:r + rows]), bits)
+        if alpha is not None:
+            out[r:r + rows, :, 3] = quantize(alpha[r:r + rows], bits)
+    return out
+
+
 def write_image(path: str | os.PathLike, beauty: np.ndarray, alpha: np.ndarray | None = None,
                 aovs: Mapping[str, np.ndarray] | None = None, *, bits: int = 8,
                 write_alpha: bool = False) -> None:
@@ -116,9 +130,7 @@ def write_image(path: str | os.PathLike, beauty: np.ndarray, alpha: np.ndarray |
         elif ext == ".exr":
             _write_exr(tmp, beauty, alpha, aovs)
         else:
-            rgb = quantize(srgb_encode(beauty), bits)
-            if write_alpha:
-                rgb = np.dstack([rgb, quantize(alpha, bits)])
+            rgb = encoded_pixels(beauty, alpha if write_alpha else None, bits)
             _write_oiio(tmp, rgb, None, {"oiio:ColorSpace": "sRGB"})
 
 

@@ -231,3 +231,16 @@ def test_ctrl_c_leaves_no_file_and_no_temporary(tmp_path):
     assert proc.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_encoded_pixels_match_the_whole_image_encoding(rng):
+    """Band-by-band encoding (imageio.encoded_pixels) gives the codes of the whole-image
+    formula, with values outside [0, 1] and an odd size."""
+    from pyrt.imageio import encoded_pixels, quantize, srgb_encode
+
+    beauty = (rng.random((131, 77, 3)) * 1.4 - 0.2).astype(np.float32)
+    alpha = rng.random((131, 77)).astype(np.float32)
+    for bits in (8, 16):
+        want = np.dstack([quantize(srgb_encode(beauty), bits), quantize(alpha, bits)])
+        np.testing.assert_array_equal(encoded_pixels(beauty, alpha, bits), want)
+        np.testing.assert_array_equal(encoded_pixels(beauty, None, bits), want[..., :3])
