@@ -169,6 +169,34 @@ PYRT_FN void torus_quadratic(realv B, realv C, realv *y1, realv *y2)
     *y2 = ok ? C / q : (realv)NAN;
 }
 
+/* False where the chord oe + x·d, 0 ≤ x ≤ chord, of the bounding sphere cannot meet the tube:
+ * it never enters the slab |y| ≤ r, or its part in the slab stays inside the hole's cylinder
+ * ρ < R − r (ρ² is convex along a line, so its largest value is at an end). A packet with no
+ * such lane skips the quartic. Conservative: the slab and the hole are widened by 1 % of R + r
+ * plus the width of the band torus_polish accepts as on the surface (|g| ≤ 64·eps·(R + r)²,
+ * within 64·eps·(R + r)²/r of it), so no crossing the quartic would report is dropped. */
+PYRT_FN maskv torus_may_meet_tube(vec3 oe, vec3 d, realv chord, real ra, real rt)
+{
+    real rb = ra + rt;
+    real margin = R(0.01) * rb + R(64.0) * REAL_EPS * rb * rb / rt;
+    real y_max = rt + margin;
+    /* the chord's stretch inside the slab (NaN-safe: a NaN bound culls nothing) */
+    realv inv_dy = R(1.0) / d.y;
+    realv xa = (-y_max - oe.y) * inv_dy, xb = (y_max - oe.y) * inv_dy;
+    realv lo = pyrt_max(pyrt_min(xa, xb), (realv)R(0.0));
+    realv hi = pyrt_min(pyrt_max(xa, xb), chord);
+    maskv flat = d.y == R(0.0);
+    lo = flat ? (realv)R(0.0) : lo;
+    hi = flat ? chord : hi;
+    maskv off_slab = flat ? pyrt_fabs(oe.y) > y_max : lo > hi;
+    real hole = ra - rt - margin;
+    if (hole <= R(0.0))
+        return !off_slab;
+    vec3 pa = v3_madd(oe, lo, d), pb = v3_madd(oe, hi, d);
+    realv rho2 = pyrt_max(pa.x * pa.x + pa.z * pa.z, pb.x * pb.x + pb.z * pb.z);
+    return !(off_slab || rho2 < hole * hole);
+}
+
 PYRT_FN void torus_crossings(pyrt_local_ray lr, __global const wide *prm, int flags,
                              pyrt_crossings *out)
 {
@@ -185,8 +213,11 @@ PYRT_FN void torus_crossings(pyrt_local_ray lr, __global const wide *prm, int fl
     maskv reach = hh > R(0.0);
     if (!pyrt_any(reach))
         return; /* every lane misses the bounding sphere */
-    realv te = -b - pyrt_sqrt(pyrt_max(hh, (realv)R(0.0)));
+    realv root_hh = pyrt_sqrt(pyrt_max(hh, (realv)R(0.0)));
+    realv te = -b - root_hh;
     vec3 oe = v3_madd(o, te, d);
+    if (!pyrt_any(reach && torus_may_meet_tube(oe, d, R(2.0) * root_hh, ra, rt)))
+        return; /* the lanes' chords stay off the tube's slab or inside its hole */
     /* the monic quartic in x (the ray from oe) */
     real R2 = ra * ra;
     realv H = R(2.0) * v3_dot(d, oe);
