@@ -203,9 +203,9 @@ PYRT_FN void torus_crossings(pyrt_local_ray lr, __global const wide *prm, int fl
     real inv_s = (real)prm[3];
     real ra = (real)prm[0] * inv_s, rt = (real)prm[1] * inv_s, rb = ra + rt;
     vec3 o = v3_scale(lr.o, inv_s);
-    realv dlen = v3_length(lr.d);
-    vec3 d = v3_scale(lr.d, R(1.0) / dlen);
-    realv len = dlen * inv_s; /* t_local = x / len */
+    realv inv_dlen = R(1.0) / v3_length(lr.d);
+    vec3 d = v3_scale(lr.d, inv_dlen);
+    realv inv_len = inv_dlen * (real)prm[2]; /* t_local = x / (|d|/S), S a power of two */
     /* entry of the bounding sphere */
     realv b = v3_dot(o, d);
     vec3 f = v3_madd(o, -b, d);
@@ -251,10 +251,10 @@ PYRT_FN void torus_crossings(pyrt_local_ray lr, __global const wide *prm, int fl
     realv x0 = torus_polish(oe, d, ra, rt, y0 - sh), x1 = torus_polish(oe, d, ra, rt, y1 - sh);
     realv x2 = torus_polish(oe, d, ra, rt, y2 - sh), x3 = torus_polish(oe, d, ra, rt, y3 - sh);
     realv none = (realv)NAN;
-    out->t0 = reach ? (te + x0) / len : none;
-    out->t1 = reach ? (te + x1) / len : none;
-    out->t2 = reach ? (te + x2) / len : none;
-    out->t3 = reach ? (te + x3) / len : none;
+    out->t0 = reach ? (te + x0) * inv_len : none;
+    out->t1 = reach ? (te + x1) * inv_len : none;
+    out->t2 = reach ? (te + x2) * inv_len : none;
+    out->t3 = reach ? (te + x3) * inv_len : none;
 }
 
 /* The normal at the crossing of lr at local t `tl`, with the hit point first put back on the

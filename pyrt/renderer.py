@@ -38,7 +38,8 @@ from .scenefile import Finish, SceneDescription
 
 MIN_ISECT_DEPTH = 1e-4    # POV-Ray configbackend.h: no hit nearer than this
 SHADOW_TOLERANCE = 1e-3   # trace.cpp: shadow hits within this of either end are ignored
-BLOCK_PIXELS = 1 << 18    # pixels per block: progress granularity, bounded memory
+BLOCK_PIXELS = 1 << 20    # pixels per launch: progress granularity, bounded memory (each launch
+                          # costs ~1 ms and a tail where one core waits: 2^18 was 5 % slower)
 
 F32 = np.float32
 
