@@ -115,27 +115,52 @@ PYRT_FN realv power_where(maskv where, realv x, realv y)
     return where ? pow(where ? x : (realv)R(1.0), y) : (realv)R(0.0);
 }
 
-/* POV-Ray's primary ray of each lane's pixel, in `wide`, unit direction. */
-PYRT_FN void camera_ray(size_t w, uint tile_w, ulong n_rays, __global const wide *frame,
-                        int orthographic, uint width, uint height, ulong first_pixel,
-                        wvec3 *ow, wvec3 *dw)
+/* Each lane's pixel: its index in the block (pyrt_lane_ray: 4x4 tiles when tile_w > 0, whose
+ * blocks are whole rows with tile_w = width) and its column and row in the image, with one
+ * integer division per work-item (one per lane was the largest cost of an empty scene). */
+PYRT_FN void lane_pixels(size_t w, uint tile_w, ulong first_pixel, uint width, idxv *index,
+                         idxv *col, idxv *row)
 {
-    widev col, row;
 #if PYRT_LANES == 1
-    {
-        ulong p = first_pixel + PYRT_RAY_INDEX(w, 0);
-        col = (wide)(p % width);
-        row = (wide)(p / width);
-    }
+    ulong p = first_pixel + w;
+    *index = (idxv)w;
+    *col = (idxv)(p % width);
+    *row = (idxv)(p / width);
 #else
-    PYRT_FOR_LANES(l) {
-        ulong p = first_pixel + PYRT_RAY_INDEX(w, l);
-        col[l] = (wide)(p % width);
-        row[l] = (wide)(p / width);
+    idxv lane;
+    PYRT_FOR_LANES(l) lane[l] = l;
+    if (tile_w != 0) {
+        size_t tiles = tile_w / 4, tr = w / tiles, tc = w % tiles;
+        idxv across = lane % 4, down = lane / 4;
+        *index = (idxv)(tr * 4 * tile_w + tc * 4) + down * (idxv)tile_w + across;
+        *col = (idxv)(tc * 4) + across;
+        *row = (idxv)(first_pixel / width + tr * 4) + down;
+    } else {
+        ulong p = first_pixel + w * PYRT_LANES;
+        *index = (idxv)(w * PYRT_LANES) + lane;
+        idxv c = (idxv)(p % width) + lane, r = (idxv)(p / width);
+        for (maskv wrap = c >= (idxv)width; pyrt_any(wrap); wrap = c >= (idxv)width) {
+            c = wrap ? c - (idxv)width : c;
+            r = wrap ? r + 1 : r;
+        }
+        *col = c;
+        *row = r;
     }
 #endif
-    widev x0 = (col + (wide)0.5) / (wide)width - (wide)0.5;
-    widev y0 = (wide)0.5 - (row + (wide)0.5) / (wide)height;
+}
+
+#if PYRT_LANES == 1
+#define PYRT_INDEX_TO_WIDE(v) ((widev)(v))
+#else
+#define PYRT_INDEX_TO_WIDE(v) __builtin_convertvector((v), widev)
+#endif
+
+/* POV-Ray's primary ray through each lane's pixel centre, in `wide`, unit direction. */
+PYRT_FN void camera_ray(idxv col, idxv row, __global const wide *frame, int orthographic,
+                        uint width, uint height, wvec3 *ow, wvec3 *dw)
+{
+    widev x0 = (PYRT_INDEX_TO_WIDE(col) + (wide)0.5) / (wide)width - (wide)0.5;
+    widev y0 = (wide)0.5 - (PYRT_INDEX_TO_WIDE(row) + (wide)0.5) / (wide)height;
     wvec3 loc = w3_rec(frame), dir = w3_rec(frame + 3);
     wvec3 side = w3_madd(w3_scale(w3_rec(frame + 6), x0), y0, w3_rec(frame + 9));
     *ow = loc;
@@ -167,15 +192,11 @@ __kernel void render_block(__global const int *obj_i, __global const wide *obj_r
                            __global int *ray_counts)
 {
     size_t w = get_global_id(0);
+    idxv index, col, row;
+    lane_pixels(w, tile_w, first_pixel, width, &index, &col, &row);
+    maskv active = index < (idxv)n_rays; /* padding lanes trace nothing */
     wvec3 ow, dw;
-    camera_ray(w, tile_w, n_rays, frame, orthographic, width, height, first_pixel, &ow, &dw);
-    idxv exists;
-#if PYRT_LANES == 1
-    exists = pyrt_lane_ray(w, 0, tile_w) < n_rays;
-#else
-    PYRT_FOR_LANES(l) exists[l] = pyrt_lane_ray(w, l, tile_w) < n_rays ? -1 : 0;
-#endif
-    maskv active = exists != 0; /* padding lanes trace nothing */
+    camera_ray(col, row, frame, orthographic, width, height, &ow, &dw);
     pyrt_ray r;
     r.o = v3_of(ow);
     r.d = v3_of(dw);

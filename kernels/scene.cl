@@ -97,6 +97,16 @@ PYRT_FN size_t pyrt_lane_ray(size_t w, uint l, uint tile_w)
     return w * PYRT_LANES + l;
 }
 
+/* pyrt_lane_ray(w, l, tile_w) − pyrt_lane_ray(w, 0, tile_w) */
+PYRT_FN size_t pyrt_lane_offset(uint l, uint tile_w)
+{
+#if PYRT_LANES == 16
+    if (tile_w != 0)
+        return (size_t)(l / 4) * tile_w + (l % 4);
+#endif
+    return l;
+}
+
 #define PYRT_LOAD_RAYS(w)                                                                   \
     pyrt_load_rays((w), n_rays, tile_w, ray_o, o_stride, o_offset, ray_d, d_stride, d_offset, \
                    t_min_buf, tmin_stride, t_max_buf, tmax_stride)
@@ -186,8 +196,9 @@ PYRT_FN pyrt_ray pyrt_load_rays(size_t w, ulong n_rays, uint tile_w, __global co
 #define PYRT_STORE_LANES(w, STORE, BLOCK)                                                   \
     PYRT_TRY_BLOCK(w, BLOCK)                                                                \
     {                                                                                       \
+        size_t pyrt_i0 = pyrt_lane_ray((w), 0, tile_w); /* one division, not one a lane */  \
         PYRT_FOR_LANES(l) {                                                                 \
-            size_t i = pyrt_lane_ray((w), l, tile_w);                                       \
+            size_t i = pyrt_i0 + pyrt_lane_offset(l, tile_w);                               \
             if (i < n_rays) {                                                               \
                 STORE                                                                       \
             }                                                                               \
