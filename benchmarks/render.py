@@ -4,7 +4,8 @@
 reflections, and POV-Ray on the same scenes as povexport writes them, run side by side in this
 process, in turns:
 
-- trace: pyrt's camera rays, hits, shadows and shading (``RenderStats.trace_seconds``) against
+- trace: pyrt's camera rays, hits, shadows and shading (``RenderStats.trace_seconds``) of the
+  image alone (``aovs=()``, what POV-Ray computes; with every AOV too, for the record) against
   POV-Ray's "Trace Time"; rays counted POV-Ray's way (camera + reflected: POV-Ray counts its
   shadow rays apart) and with the shadow rays too;
 - process: the wall time of a whole ``pyrt render`` (Python start, device, kernels from the
@@ -66,14 +67,17 @@ def bench_scene(scene: Path, w: int, h: int, repeats: int, have_povray: bool) ->
     desc = load_scene(scene)
     renderer = Renderer(desc)
     renderer.render(64, 48)  # builds the programs
-    traces, pov, procs, pov_backend = [], [], [], []
+    traces, traces_aov, pov, procs, pov_backend = [], [], [], [], []
     with tempfile.TemporaryDirectory() as tmpdir:
         tmp = Path(tmpdir)
         pov_file = tmp / "scene.pov"
         povexport.export(desc, pov_file, w, h)
         pyrt_process(scene, 64, 48, tmp)  # the kernel cache is warm, as for any second run
         for _ in range(repeats):  # in turns, so drift hits both alike
-            traces.append(renderer.render(w, h).stats)
+            # the image alone, as POV-Ray makes it (and `pyrt render -o x.png` asks for);
+            # with every AOV too, for the record
+            traces.append(renderer.render(w, h, aovs=()).stats)
+            traces_aov.append(renderer.render(w, h).stats)
             procs.append(pyrt_process(scene, w, h, tmp))
             if have_povray:
                 pov.append(povray_run(pov_file, w, h, tmp))
@@ -86,7 +90,8 @@ def bench_scene(scene: Path, w: int, h: int, repeats: int, have_povray: bool) ->
     print(f"  pyrt   trace {trace_s * 1e3:7.1f} ms  rays: {s.primary_rays} camera, "
           f"{s.shadow_rays} shadow, {s.reflected_rays} reflected")
     print(f"         {pov_way / trace_s / 1e6:6.2f} Mrays/s counted as POV-Ray does "
-          f"(camera + reflected), {s.rays / trace_s / 1e6:6.2f} with shadow rays")
+          f"(camera + reflected), {s.rays / trace_s / 1e6:6.2f} with shadow rays; "
+          f"with every AOV {statistics.median(t.trace_seconds for t in traces_aov) * 1e3:.1f} ms")
     proc_s = statistics.median(procs)
     print(f"         pyrt render process {proc_s:.2f} s wall")
     if not have_povray:

@@ -174,7 +174,8 @@ PYRT_FN void camera_ray(idxv col, idxv row, __global const wide *frame, int orth
 
 /* Outputs, `count` pixels from first_pixel (n_rays = count): beauty (n, 3), alpha (n),
  * distance (n, inf on background), normal (n, 3, the shading normal, 0 on background) in real;
- * geom and prim (n) int, −1 on background; ray_counts (work-items, 2) int: the shadow rays
+ * geom and prim (n) int, −1 on background (distance, normal, geom and prim may be null: not
+ * written); ray_counts (work-items, 2) int: the shadow rays
  * with a non-empty window and the reflected rays each work-item traced. */
 __kernel void render_block(__global const int *obj_i, __global const wide *obj_r,
                            const int n_obj, __global const real *tri_r,
@@ -231,25 +232,32 @@ __kernel void render_block(__global const int *obj_i, __global const wide *obj_r
         if (camera) {
             realv t_hit = hit ? best.t : (realv)INFINITY;
             idxv geom = hit ? best.k : (idxv)(-1);
-            idxv prim = any_hit ? pyrt_primitive_id(best, tri_face) : (idxv)(-1);
+            idxv prim = any_hit && prim_out != 0 ? pyrt_primitive_id(best, tri_face) : (idxv)(-1);
             prim = hit ? prim : (idxv)(-1);
             vec3 ns = v3_select(hit, n, v3_zero());
             realv a = hit ? (realv)R(1.0) : (realv)R(0.0);
-            PYRT_STORE_LANES(w, {
-                distance[i] = PYRT_AT(t_hit);
-                alpha[i] = PYRT_AT(a);
-                geom_out[i] = (int)PYRT_AT(geom);
-                prim_out[i] = (int)PYRT_AT(prim);
-                normal_out[3 * i] = PYRT_AT(ns.x);
-                normal_out[3 * i + 1] = PYRT_AT(ns.y);
-                normal_out[3 * i + 2] = PYRT_AT(ns.z);
-            }, {
-                pyrt_store_block(t_hit, distance + i0);
-                pyrt_store_block(a, alpha + i0);
-                pyrt_store_int_block(geom, geom_out + i0);
-                pyrt_store_int_block(prim, prim_out + i0);
-                pyrt_store3_block(ns, normal_out + 3 * i0);
-            })
+            PYRT_STORE_LANES(w, { alpha[i] = PYRT_AT(a); },
+                             { pyrt_store_block(a, alpha + i0); })
+            /* the AOVs are optional (null where not asked for) */
+            if (distance != 0) {
+                PYRT_STORE_LANES(w, { distance[i] = PYRT_AT(t_hit); },
+                                 { pyrt_store_block(t_hit, distance + i0); })
+            }
+            if (geom_out != 0) {
+                PYRT_STORE_LANES(w, { geom_out[i] = (int)PYRT_AT(geom); },
+                                 { pyrt_store_int_block(geom, geom_out + i0); })
+            }
+            if (prim_out != 0) {
+                PYRT_STORE_LANES(w, { prim_out[i] = (int)PYRT_AT(prim); },
+                                 { pyrt_store_int_block(prim, prim_out + i0); })
+            }
+            if (normal_out != 0) {
+                PYRT_STORE_LANES(w, {
+                    normal_out[3 * i] = PYRT_AT(ns.x);
+                    normal_out[3 * i + 1] = PYRT_AT(ns.y);
+                    normal_out[3 * i + 2] = PYRT_AT(ns.z);
+                }, { pyrt_store3_block(ns, normal_out + 3 * i0); })
+            }
         }
         if (!any_hit)
             break;

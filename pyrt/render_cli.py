@@ -104,7 +104,8 @@ def run(args: argparse.Namespace) -> int:
         renderer = Renderer(desc, dtype=np.dtype(args.dtype), device=args.device)
         progress = _Progress(not args.quiet, Path(args.scene).name)
         try:
-            result = renderer.render(args.width, args.height, progress=progress)
+            result = renderer.render(args.width, args.height, progress=progress,
+                                     aovs=aovs)  # only what the output holds
         finally:
             progress.close()
     write_image(out, result.beauty, result.alpha, result.aovs(aovs), bits=args.bits)

@@ -160,18 +160,26 @@ class Renderer:
 
     # -- the image ---------------------------------------------------------------------------
     def render(self, width: int | None = None, height: int | None = None, *,
-               progress: Callable[[int, int], None] | None = None) -> RenderResult:
+               progress: Callable[[int, int], None] | None = None,
+               aovs=AOV_NAMES) -> RenderResult:
         """Render at ``width`` x ``height`` (the scene's [render] size by default).
-        ``progress(done_pixels, total_pixels)`` is called after each block."""
+        ``progress(done_pixels, total_pixels)`` is called after each block. ``aovs``: the AOVs
+        to compute (names or a comma-separated string; all by default); the others are None
+        in the result (beauty and alpha always come)."""
+        wanted = parse_aovs(aovs)
         w = image_size("width", self.desc.render.width if width is None else width)
         h = image_size("height", self.desc.render.height if height is None else height)
         frame = camera_frame(self.desc.camera, w, h)
         n = w * h
+
+        def aov(name, shape, dtype):
+            return np.empty(shape, dtype) if name in wanted else None
+
         out = RenderResult(
             beauty=np.empty((n, 3), F32), alpha=np.empty(n, F32),
-            distance=np.empty(n, F32), normal=np.empty((n, 3), F32),
-            geometry_id=np.empty(n, np.int32), primitive_id=np.empty(n, np.int32),
-            stats=RenderStats(w, h))
+            distance=aov("distance", n, F32), normal=aov("normal", (n, 3), F32),
+            geometry_id=aov("geometry_id", n, np.int32),
+            primitive_id=aov("primitive_id", n, np.int32), stats=RenderStats(w, h))
         cd = self.device
         if self._program is None:  # a cold build is not trace time
             options = ("-D", f"PYRT_HAS_FP64={int(cd.has_fp64)}",
@@ -199,10 +207,9 @@ class Renderer:
                 progress(first + count, n)
         out.stats.primary_rays = n
         out.stats.trace_seconds = out.stats.wall_seconds = time.perf_counter() - start
-        for name in ("beauty", "normal"):
-            setattr(out, name, getattr(out, name).reshape(h, w, 3))
-        for name in ("alpha", "distance", "geometry_id", "primitive_id"):
-            setattr(out, name, getattr(out, name).reshape(h, w))
+        for name in ("beauty", "alpha", *wanted):
+            a = getattr(out, name)
+            setattr(out, name, a.reshape(h, w, *a.shape[1:]))
         return out
 
     def _block(self, scene_args: list, tile_w: int, setup: list, first: int, count: int,
@@ -210,22 +217,26 @@ class Renderer:
         """Pixels first .. first + count − 1, one launch, into ``out``'s rows."""
         cd = self.device
         part = slice(first, first + count)
-        reals = [out.beauty[part], out.alpha[part], out.distance[part], out.normal[part]]
+        # the kernel's outputs in its order; None (a null buffer): an AOV not asked for
+        rows = [None if a is None else a[part] for a in
+                (out.beauty, out.alpha, out.distance, out.normal, out.geometry_id,
+                 out.primitive_id)]
+        outputs = list(rows)
         if self.dt != F32:  # the kernel writes reals; the result is float32
-            reals = [np.empty(a.shape, self.dt) for a in reals]
-        per_item = lanes(cd)
-        items = -(-count // per_item)
+            outputs[:4] = [None if a is None else np.empty(a.shape, self.dt) for a in rows[:4]]
+        items = -(-count // lanes(cd))
         counts = np.zeros((buffers.global_size(items, LOCAL_SIZE), 2), np.int32)
-        outputs = [*reals, out.geometry_id[part], out.primitive_id[part], counts]
-        out_bufs = [buffers.output_buffer(cd, a) for a in outputs]
+        outputs.append(counts)
+        written = [(buffers.output_buffer(cd, a), a) for a in outputs if a is not None]
+        bufs = iter(b for b, _ in written)
         args = [*scene_args, np.uint32(tile_w), np.uint64(count), *setup, np.uint64(first),
-                *shade, *out_bufs]
+                *shade, *(None if a is None else next(bufs) for a in outputs)]
         buffers.launch(cd, self._program.kernel("render_block"), items, LOCAL_SIZE, args,
-                       list(zip(out_bufs, outputs, strict=True)))
+                       written)
         if self.dt != F32:
-            for dst, src in zip((out.beauty[part], out.alpha[part], out.distance[part],
-                                 out.normal[part]), reals, strict=True):
-                dst[:] = src
+            for dst, src in zip(rows[:4], outputs[:4], strict=True):
+                if dst is not None:
+                    dst[:] = src
         totals = counts.sum(axis=0, dtype=np.int64)
         out.stats.shadow_rays += int(totals[0])
         out.stats.reflected_rays += int(totals[1])
@@ -241,7 +252,9 @@ def image_size(name: str, value) -> int:
 
 def render(desc: SceneDescription, width: int | None = None, height: int | None = None, *,
            dtype=np.float32, device: DeviceLike = None,
-           progress: Callable[[int, int], None] | None = None) -> RenderResult:
+           progress: Callable[[int, int], None] | None = None, aovs=AOV_NAMES) -> RenderResult:
     """Render ``desc`` (from :func:`pyrt.load_scene`) with the OpenCL kernels; see
-    :class:`RenderResult`. ``width``/``height`` override the scene's [render] size."""
-    return Renderer(desc, dtype=dtype, device=device).render(width, height, progress=progress)
+    :class:`RenderResult`. ``width``/``height`` override the scene's [render] size; ``aovs``
+    as for :meth:`Renderer.render`."""
+    return Renderer(desc, dtype=dtype, device=device).render(width, height, progress=progress,
+                                                             aovs=aovs)

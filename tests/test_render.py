@@ -253,3 +253,24 @@ def test_renderer_reuses_its_programs():
     b = r.render(10, 8)
     np.testing.assert_array_equal(a.beauty, b.beauty)
     assert math.isfinite(a.stats.mrays_per_second)
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_aovs_not_asked_for_are_not_computed_and_change_nothing(dtype):
+    """render(aovs=...) leaves the other AOVs None; beauty, alpha and the AOVs it does compute
+    are those of a render with every AOV (odd size: partial packets and no tiles)."""
+    r = Renderer(load_scene(SHOWCASE), dtype=dtype)
+    full = r.render(101, 77)
+    some = r.render(101, 77, aovs="geometry_id,normal")
+    none = r.render(101, 77, aovs=())
+    for res in (some, none):
+        np.testing.assert_array_equal(res.beauty, full.beauty)
+        np.testing.assert_array_equal(res.alpha, full.alpha)
+    np.testing.assert_array_equal(some.geometry_id, full.geometry_id)
+    np.testing.assert_array_equal(some.normal, full.normal)
+    assert some.distance is None and some.primitive_id is None
+    assert all(getattr(none, n) is None for n in ("distance", "normal", "geometry_id",
+                                                    "primitive_id"))
+    assert none.stats.rays == full.stats.rays
+    with pytest.raises(ValueError, match="did not compute the distance"):
+        some.aovs("distance")
