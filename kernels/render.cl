@@ -215,8 +215,9 @@ __kernel void render_block(__global const int *obj_i, __global const wide *obj_r
         r.t_max = (realv)INFINITY;
         if (!camera)
             ow = w3_of(r.o), dw = w3_of(r.d);
-        pyrt_best best = pyrt_find_closest(r, ow, dw, !camera, obj_i, obj_r, n_obj, tri_r, bvh,
-                                           tri_face, top);
+        pyrt_best best;
+        pyrt_find_closest(&best, r, ow, dw, !camera, obj_i, obj_r, n_obj, tri_r, bvh, tri_face,
+                          top);
         maskv hit = active && best.k >= 0;
         maskv missed = active && !hit;
         sum = rgb_add_product(sum, missed, through, background);

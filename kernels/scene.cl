@@ -510,25 +510,25 @@ PYRT_FN void pyrt_closest_object(pyrt_best *best, int k, pyrt_ray r, wvec3 ow, w
 
 /* The closest crossing of each lane's ray r (ow, dw: the same ray in `wide`, more exact than r
  * unless real_ray): what pyrt_closest stores and the renderer (render.cl) shades. */
-PYRT_FN pyrt_best pyrt_find_closest(pyrt_ray r, wvec3 ow, wvec3 dw, bool real_ray,
-                                    __global const int *obj_i, __global const wide *obj_r,
-                                    const int n_obj, __global const real *tri_r,
-                                    __global const real *bvh, __global const int *tri_face,
-                                    __global const int *top)
+/* (An out-parameter, not a returned struct: a returned copy kept the whole record in memory,
+ * every update a store, and the every-output closest hit ran 35 % slower.) */
+PYRT_FN void pyrt_find_closest(pyrt_best *best, pyrt_ray r, wvec3 ow, wvec3 dw, bool real_ray,
+                               __global const int *obj_i, __global const wide *obj_r,
+                               const int n_obj, __global const real *tri_r,
+                               __global const real *bvh, __global const int *tri_face,
+                               __global const int *top)
 {
-    pyrt_best best;
-    best.t = r.t_max;
-    best.tl = (realv)R(0.0);
-    best.k = best.type = best.part = (idxv)(-1);
-    best.bary = v2((realv)R(0.0), (realv)R(0.0));
-    best.p = v3_zero();
+    best->t = r.t_max;
+    best->tl = (realv)R(0.0);
+    best->k = best->type = best->part = (idxv)(-1);
+    best->bary = v2((realv)R(0.0), (realv)R(0.0));
+    best->p = v3_zero();
     maskv valid = pyrt_ray_valid(r);
     pyrt_bound_ray bound = pyrt_bound_prep(r, n_obj);
-    PYRT_FOR_OBJECTS(k, r, valid, best.t, false, {
-        pyrt_closest_object(&best, k, r, ow, dw, real_ray, valid, bound, obj_i, obj_r, tri_r,
+    PYRT_FOR_OBJECTS(k, r, valid, best->t, false, {
+        pyrt_closest_object(best, k, r, ow, dw, real_ray, valid, bound, obj_i, obj_r, tri_r,
                             bvh, tri_face);
     })
-    return best;
 }
 
 /* A mesh hit's primitive id is the face index within its mesh; other parts are as found. */
@@ -552,8 +552,9 @@ PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, bool real_ra
                           __global uchar *hit_out, __global real *uv_out,
                           __global real *normal_out, __global uchar *front_out)
 {
-    pyrt_best best = pyrt_find_closest(r, ow, dw, real_ray, obj_i, obj_r, n_obj, tri_r, bvh,
-                                       tri_face, top);
+    pyrt_best best;
+    pyrt_find_closest(&best, r, ow, dw, real_ray, obj_i, obj_r, n_obj, tri_r, bvh, tri_face,
+                      top);
     maskv hit = best.k >= 0 && pyrt_ray_valid(r);
     /* lanes that missed take a lane that hit's object, so that the surface stage sees one
      * object whenever all hits are on one */
