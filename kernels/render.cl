@@ -116,37 +116,37 @@ PYRT_FN realv power_where(maskv where, realv x, realv y)
 }
 
 /* Each lane's pixel: its index in the block (pyrt_lane_ray: 4x4 tiles when tile_w > 0, whose
- * blocks are whole rows with tile_w = width) and its column and row in the image, with one
- * integer division per work-item (one per lane was the largest cost of an empty scene). */
+ * blocks are whole rows with tile_w = width) and its column and row in the image, with the
+ * integer divisions done once per work-item (one per lane was the largest cost of an empty
+ * scene). */
 PYRT_FN void lane_pixels(size_t w, uint tile_w, ulong first_pixel, uint width, idxv *index,
                          idxv *col, idxv *row)
 {
+    size_t i0 = pyrt_lane_ray(w, 0, tile_w);
+    ulong p = first_pixel + i0;
+    idxv c = (idxv)(p % width), r = (idxv)(p / width);
 #if PYRT_LANES == 1
-    ulong p = first_pixel + w;
-    *index = (idxv)w;
-    *col = (idxv)(p % width);
-    *row = (idxv)(p / width);
+    *index = (idxv)i0;
 #else
-    idxv lane;
-    PYRT_FOR_LANES(l) lane[l] = l;
+    idxv lane, offset;
+    PYRT_FOR_LANES(l) {
+        lane[l] = l;
+        offset[l] = (PYRT_MASK_T)pyrt_lane_offset(l, tile_w);
+    }
+    *index = (idxv)i0 + offset;
     if (tile_w != 0) {
-        size_t tiles = tile_w / 4, tr = w / tiles, tc = w % tiles;
-        idxv across = lane % 4, down = lane / 4;
-        *index = (idxv)(tr * 4 * tile_w + tc * 4) + down * (idxv)tile_w + across;
-        *col = (idxv)(tc * 4) + across;
-        *row = (idxv)(first_pixel / width + tr * 4) + down;
-    } else {
-        ulong p = first_pixel + w * PYRT_LANES;
-        *index = (idxv)(w * PYRT_LANES) + lane;
-        idxv c = (idxv)(p % width) + lane, r = (idxv)(p / width);
+        c += lane % 4;
+        r += lane / 4;
+    } else { /* consecutive pixels, wrapping into the next rows */
+        c += lane;
         for (maskv wrap = c >= (idxv)width; pyrt_any(wrap); wrap = c >= (idxv)width) {
             c = wrap ? c - (idxv)width : c;
             r = wrap ? r + 1 : r;
         }
-        *col = c;
-        *row = r;
     }
 #endif
+    *col = c;
+    *row = r;
 }
 
 #if PYRT_LANES == 1

@@ -14,9 +14,9 @@ math linear (``assumed_gamma 1.0``):
            + reflection · trace(P, R)               (up to max_trace_level, adc_bailout)
 
 N is the geometric normal flipped to face the ray. Shadow rays go from P towards each light
-with t in (1e-3, dist − 1e-3) (SMALL/SHADOW_TOLERANCE) and meet only the objects not marked
-``no_shadow``; camera and reflected rays count hits with t > 1e-4 (MIN_ISECT_DEPTH). A ray
-that misses gets the background colour.
+with t in (1e-3, dist − 1e-3) (POV-Ray's SMALL/SHADOW_TOLERANCE) and meet only the objects not
+marked ``no_shadow``; camera and reflected rays count hits with t > 1e-4 (MIN_ISECT_DEPTH);
+kernels/render.cl holds these constants. A ray that misses gets the background colour.
 """
 
 from __future__ import annotations
@@ -36,8 +36,6 @@ from .programs import get_program
 from .queries import LOCAL_SIZE, lanes, scene_arguments
 from .scenefile import Finish, SceneDescription
 
-MIN_ISECT_DEPTH = 1e-4    # POV-Ray configbackend.h: no hit nearer than this
-SHADOW_TOLERANCE = 1e-3   # trace.cpp: shadow hits within this of either end are ignored
 BLOCK_PIXELS = 1 << 20    # pixels per launch: progress granularity, bounded memory (each launch
                           # costs ~1 ms and a tail where one core waits: 2^18 was 5 % slower)
 
@@ -227,10 +225,10 @@ class Renderer:
         items = -(-count // lanes(cd))
         counts = np.zeros((buffers.global_size(items, LOCAL_SIZE), 2), np.int32)
         outputs.append(counts)
-        written = [(buffers.output_buffer(cd, a), a) for a in outputs if a is not None]
-        bufs = iter(b for b, _ in written)
+        bufs = [None if a is None else buffers.output_buffer(cd, a) for a in outputs]
+        written = [(b, a) for b, a in zip(bufs, outputs, strict=True) if a is not None]
         args = [*scene_args, np.uint32(tile_w), np.uint64(count), *setup, np.uint64(first),
-                *shade, *(None if a is None else next(bufs) for a in outputs)]
+                *shade, *bufs]
         buffers.launch(cd, self._program.kernel("render_block"), items, LOCAL_SIZE, args,
                        written)
         if self.dt != F32:
