@@ -241,9 +241,9 @@ PYRT_FN bool pyrt_may_hit_bound(__global const wide *rec, pyrt_ray r, pyrt_bound
     if (rho < R(0.0))
         return true;
     vec3 oc = v3_sub(v3_rec(rec + PYRT_BOUND), r.o);
-    realv l = v3_length(oc);
-    /* rec[PYRT_BOUND − 1] is rho + |c| */
-    realv rp = rho + R(16.0) * REAL_EPS * (l + (real)rec[PYRT_BOUND - 1] + b.o_len);
+    /* rec[PYRT_BOUND − 1] is rho + |c|; |c − o| ≤ |c| + |o| bounds the margin without a
+     * square root per object */
+    realv rp = rho + R(32.0) * REAL_EPS * ((real)rec[PYRT_BOUND - 1] + b.o_len);
     vec3 cr = v3_cross(oc, r.d);
     realv tca = v3_dot(oc, r.d);
     maskv may = active && v3_dot(cr, cr) <= rp * rp * b.dd && tca + rp * b.d_len > r.t_min * b.dd &&
