@@ -117,6 +117,26 @@ PYRT_FN realv power_where(maskv where, realv x, realv y)
     return where ? exp2(y * log2(where ? x : (realv)R(1.0))) : (realv)R(0.0);
 }
 
+/* The object that rays leaving every lane's hit point on the lit side (shadow rays: N·L > 0
+ * with N facing the incoming ray) or along the mirror direction cannot meet again, or −1: the
+ * lanes' one object k (lanes that missed carry a hit lane's k), when it is planar (a ray from
+ * a plane's point never returns to it), or convex and closed with every hit lane on its outer
+ * side (`back`: the incoming ray met it from inside). Leaving it out of those rays' walks
+ * changes no result: its only crossing along them is the start point, below the windows'
+ * t_min. */
+PYRT_FN int pyrt_cannot_meet_again(idxv k, maskv back, __global const int *obj_i)
+{
+    int k_max = (int)pyrt_reduce_max(k);
+    if ((int)pyrt_reduce_min(k) != k_max)
+        return -1;
+    int type = obj_i[4 * k_max], flags = obj_i[4 * k_max + 1];
+    if (type == PYRT_PLANE || type == PYRT_DISC)
+        return k_max;
+    bool convex = type == PYRT_SPHERE || type == PYRT_BOX ||
+                  ((type == PYRT_CYLINDER || type == PYRT_CONE) && (flags & PYRT_FLAG_OPEN) == 0);
+    return convex && !pyrt_any(back) ? k_max : -1;
+}
+
 /* Each lane's pixel: its index in the block (pyrt_lane_ray: 4x4 tiles when tile_w > 0, whose
  * blocks are whole rows with tile_w = width) and its column and row in the image, with the
  * integer divisions done once per work-item (one per lane was the largest cost of an empty
@@ -204,6 +224,7 @@ __kernel void render_block(__global const int *obj_i, __global const wide *obj_r
     r.o = v3_of(ow);
     r.d = v3_of(dw);
     bool camera = true;
+    int self = -1; /* the object the next rays leave from, when they cannot meet it again */
     rgbv sum = rgb((realv)R(0.0), (realv)R(0.0), (realv)R(0.0));
     rgbv through = rgb((realv)R(1.0), (realv)R(1.0), (realv)R(1.0));
     realv weight = (realv)R(1.0);
@@ -219,18 +240,21 @@ __kernel void render_block(__global const int *obj_i, __global const wide *obj_r
             ow = w3_of(r.o), dw = w3_of(r.d);
         pyrt_best best;
         pyrt_find_closest(&best, r, ow, dw, !camera, obj_i, obj_r, n_obj, tri_r, bvh, tri_face,
-                          top);
+                          top, self);
         maskv hit = active && best.k >= 0;
         maskv missed = active && !hit;
         sum = rgb_add_product(sum, missed, through, background);
         bool any_hit = pyrt_any(hit);
         idxv k_safe = hit ? best.k : (idxv)pyrt_reduce_max(hit ? best.k : (idxv)0);
         vec3 n = v3_zero(), d = v3_normalize(r.d), p = v3_madd(r.o, best.t, r.d);
+        self = -1;
         if (any_hit) {
             vec2 uv;
             n = pyrt_surface(ow, dw, best.p, k_safe, hit ? best.type : (idxv)(-1), best.part,
                              best.tl, best.bary, obj_i + 1, obj_r, tri_r, &uv);
-            n = v3_select(v3_dot(n, d) > R(0.0), v3_neg(n), n); /* facing the ray */
+            maskv back = v3_dot(n, d) > R(0.0);
+            self = pyrt_cannot_meet_again(k_safe, hit && back, obj_i);
+            n = v3_select(back, v3_neg(n), n); /* facing the ray */
         }
         if (camera) {
             realv t_hit = hit ? best.t : (realv)INFINITY;
@@ -301,7 +325,8 @@ __kernel void render_block(__global const int *obj_i, __global const wide *obj_r
                 sr.t_max = lit ? dist - SHADOW_TOLERANCE : (realv)R(0.0);
                 maskv traced = lit && sr.t_max > SHADOW_TOLERANCE;
                 n_shadow += lanes_set(traced);
-                idxv blocked = pyrt_tally(sr, obj_i, obj_r, n_obj, tri_r, bvh, top, true, casts);
+                idxv blocked = pyrt_tally(sr, obj_i, obj_r, n_obj, tri_r, bvh, top, true, casts,
+                                          self);
                 lit = lit && blocked == 0;
                 if (!pyrt_any(lit))
                     continue;

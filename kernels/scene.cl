@@ -512,11 +512,13 @@ PYRT_FN void pyrt_closest_object(pyrt_best *best, int k, pyrt_ray r, wvec3 ow, w
  * unless real_ray): what pyrt_closest stores and the renderer (render.cl) shades. */
 /* (An out-parameter, not a returned struct: a returned copy kept the whole record in memory,
  * every update a store, and the every-output closest hit ran 35 % slower.) */
+/* skip: an object left out (the renderer's rays leaving a convex surface, see
+ * pyrt_cannot_meet_again), or −1. */
 PYRT_FN void pyrt_find_closest(pyrt_best *best, pyrt_ray r, wvec3 ow, wvec3 dw, bool real_ray,
                                __global const int *obj_i, __global const wide *obj_r,
                                const int n_obj, __global const real *tri_r,
                                __global const real *bvh, __global const int *tri_face,
-                               __global const int *top)
+                               __global const int *top, int skip)
 {
     best->t = r.t_max;
     best->tl = (realv)R(0.0);
@@ -526,8 +528,9 @@ PYRT_FN void pyrt_find_closest(pyrt_best *best, pyrt_ray r, wvec3 ow, wvec3 dw, 
     maskv valid = pyrt_ray_valid(r);
     pyrt_bound_ray bound = pyrt_bound_prep(r, n_obj);
     PYRT_FOR_OBJECTS(k, r, valid, best->t, false, {
-        pyrt_closest_object(best, k, r, ow, dw, real_ray, valid, bound, obj_i, obj_r, tri_r,
-                            bvh, tri_face);
+        if (k != skip)
+            pyrt_closest_object(best, k, r, ow, dw, real_ray, valid, bound, obj_i, obj_r, tri_r,
+                                bvh, tri_face);
     })
 }
 
@@ -554,7 +557,7 @@ PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, bool real_ra
 {
     pyrt_best best;
     pyrt_find_closest(&best, r, ow, dw, real_ray, obj_i, obj_r, n_obj, tri_r, bvh, tri_face,
-                      top);
+                      top, -1);
     maskv hit = best.k >= 0 && pyrt_ray_valid(r);
     /* lanes that missed take a lane that hit's object, so that the surface stage sees one
      * object whenever all hits are on one */
@@ -646,10 +649,11 @@ PYRT_FN idxv pyrt_tally_object(int k, pyrt_ray r, wvec3 ow, wvec3 dw, maskv acti
 }
 
 /* casts: null, or one flag per object, 0 where its crossings do not count (the renderer's
- * no_shadow objects for shadow rays). */
+ * no_shadow objects for shadow rays); skip: an object left out, or −1 (as pyrt_find_closest). */
 PYRT_FN idxv pyrt_tally(pyrt_ray r, __global const int *obj_i, __global const wide *obj_r,
                         int n_obj, __global const real *tri_r, __global const real *bvh,
-                        __global const int *top, bool stop, __global const uchar *casts)
+                        __global const int *top, bool stop, __global const uchar *casts,
+                        int skip)
 {
     wvec3 ow = w3_of(r.o), dw = w3_of(r.d);
     idxv count = (idxv)0;
@@ -659,7 +663,7 @@ PYRT_FN idxv pyrt_tally(pyrt_ray r, __global const int *obj_i, __global const wi
     pyrt_bound_ray bound = pyrt_bound_prep(r, n_obj);
     PYRT_FOR_OBJECTS(k, r, stop ? valid && count == 0 : valid, r.t_max,
                      stop && !pyrt_any(valid && count == 0), {
-        if (casts == 0 || casts[k])
+        if (k != skip && (casts == 0 || casts[k]))
             count += pyrt_tally_object(k, r, ow, dw, stop ? valid && count == 0 : valid, bound,
                                        obj_i, obj_r, tri_r, bvh, stop);
     })
@@ -671,7 +675,7 @@ PYRT_FN idxv pyrt_tally(pyrt_ray r, __global const int *obj_i, __global const wi
 __kernel void scene_any_hit(PYRT_SCENE_ARGS, __global uchar *occluded_out)
 {
     size_t w = get_global_id(0);
-    idxv count = pyrt_tally(PYRT_LOAD_RAYS(w), obj_i, obj_r, n_obj, tri_r, bvh, top, true, 0);
+    idxv count = pyrt_tally(PYRT_LOAD_RAYS(w), obj_i, obj_r, n_obj, tri_r, bvh, top, true, 0, -1);
     PYRT_STORE_LANES(w, { occluded_out[i] = PYRT_AT(count) > 0 ? 1 : 0; },
                      { pyrt_store_uchar_block(count > 0 ? (idxv)1 : (idxv)0, occluded_out + i0); })
 }
@@ -680,7 +684,8 @@ __kernel void scene_any_hit(PYRT_SCENE_ARGS, __global uchar *occluded_out)
 __kernel void scene_count(PYRT_SCENE_ARGS, __global int *count_out)
 {
     size_t w = get_global_id(0);
-    idxv count = pyrt_tally(PYRT_LOAD_RAYS(w), obj_i, obj_r, n_obj, tri_r, bvh, top, false, 0);
+    idxv count = pyrt_tally(PYRT_LOAD_RAYS(w), obj_i, obj_r, n_obj, tri_r, bvh, top, false, 0,
+                            -1);
     PYRT_STORE_LANES(w, { count_out[i] = (int)PYRT_AT(count); },
                      { pyrt_store_int_block(count, count_out + i0); })
 }

@@ -72,6 +72,47 @@ no_shadow = true
 """
 
 
+# the camera and the lights inside a closed mirror sphere: every ray meets a surface from its
+# inner side, where rays leaving it meet it again (render.cl's self-skip must not apply)
+INSIDE = """
+[camera]
+location = [0.2, 0.3, -1.2]
+look_at = [0.4, -0.2, 1]
+angle = 75
+[render]
+width = 40
+height = 30
+background = [0.9, 0.1, 0.9]
+max_trace_level = 4
+[[light]]
+location = [0.5, 1.2, -0.5]
+color = [1, 0.9, 0.8]
+[[light]]
+location = [-1, -0.5, 0.8]
+color = [0.3, 0.4, 0.5]
+[[object]]
+type = "sphere"
+center = [0, 0, 0]
+radius = 2.5
+color = [0.6, 0.7, 0.8]
+finish = { ambient = 0.1, diffuse = 0.6, phong = 0.4, phong_size = 20, reflection = 0.5 }
+[[object]]
+type = "cylinder"
+base = [0.6, -1, 1]
+cap = [0.6, 0.4, 1]
+radius = 0.3
+color = [0.9, 0.3, 0.2]
+finish = { reflection = 0.4, specular = 0.3, roughness = 0.05 }
+[[object]]
+type = "box"
+corner1 = [-0.9, -1.5, 0.2]
+corner2 = [-0.2, -0.6, 0.9]
+color = [0.2, 0.8, 0.3]
+finish = { reflection = 0.3 }
+transform = [ { rotate = [0, 25, 10] } ]
+"""
+
+
 def reference_colour(desc, scene, casters, o, d, level, weight):
     """One ray, float64, straight from povray-semantics §4 (not the renderer's code)."""
     bg = np.array(desc.render.background)
@@ -126,8 +167,9 @@ def povray_pixel_ray(desc, w, h, i, j):
     return f.location[None], (v / np.linalg.norm(v))[None]
 
 
-def test_shading_matches_an_independent_evaluation(dtype, rng):
-    desc = parse_scene(LIGHTING)
+@pytest.mark.parametrize("scene_text", [LIGHTING, INSIDE], ids=["outside", "inside"])
+def test_shading_matches_an_independent_evaluation(dtype, rng, scene_text):
+    desc = parse_scene(scene_text)
     w, h = desc.render.width, desc.render.height
     result = render(desc, dtype=dtype)
     scene, casters = desc.build(), desc.build(shadow_casters_only=True)
@@ -142,6 +184,18 @@ def test_shading_matches_an_independent_evaluation(dtype, rng):
     assert np.median(errors) < 1e-5
     limit = 1e-4 if dtype == np.float64 else 1e-3
     assert np.mean(errors < limit) >= (1.0 if dtype == np.float64 else 0.97), errors.max()
+
+
+def test_float32_rays_leaving_a_surface_never_meet_it_again():
+    """A float32 hit point lies up to an ulp off its surface, so a shadow or mirror ray from it
+    could cross that surface again a little beyond t_min where the exact ray cannot (grazing
+    floor pixels near the horizon were shadow acne before render.cl left such objects out of
+    those rays): the float32 image is the float64 one."""
+    desc = load_scene(SHOWCASE)
+    single = render(desc, 1024, 768, dtype=np.float32, aovs=()).beauty
+    double = render(desc, 1024, 768, dtype=np.float64, aovs=()).beauty
+    differ = np.abs(single - double).max(axis=-1) > 1 / 255
+    assert differ.sum() == 0, np.argwhere(differ)[:10]
 
 
 def test_showcase_geometry_ids_match_cast_rays():
