@@ -6,8 +6,8 @@
  * way, and the 2-D edge functions U, V, W of the sheared vertices decide the hit. A shared
  * edge is computed from the same two vertices in both triangles, so its edge function has
  * exactly opposite signs there: rays through shared edges and vertices of a closed mesh never
- * slip through. In the float32 build the edge functions are taken in double where the device
- * has fp64 (the paper's fallback, always). ERRATA 5.2.7: t = ((A − O)·n)/(n·D) in the notes'
+ * slip through. In the float32 build an edge function that rounds to 0 is taken again in
+ * double where the device has fp64 (the paper's fallback). ERRATA 5.2.7: t = ((A − O)·n)/(n·D) in the notes'
  * terms; here t = (U·Az + V·Bz + W·Cz) / (U + V + W).
  * Orientation (used everywhere): the geometric normal is (B − A) × (C − A), the ordinary cross
  * product, as trimesh's face normals. POV-Ray's is the opposite; its shading flips it toward
@@ -57,16 +57,21 @@ PYRT_FN realv triangle_intersect(vec3 o, pyrt_shear sh, vec3 a, vec3 b, vec3 c, 
     realv ax = v3_comp(pa, kx) - sx * az, ay = v3_comp(pa, ky) - sy * az;
     realv bx = v3_comp(pb, kx) - sx * bz, by = v3_comp(pb, ky) - sy * bz;
     realv cx = v3_comp(pc, kx) - sx * cz, cy = v3_comp(pc, ky) - sy * cz;
-#if PYRT_WIDE_IS_WIDER
-    /* the paper's double-precision fallback, taken always: the products are exact in double,
-     * so an edge function is 0 only when it truly is, and its sign is right */
-    realv u = pyrt_narrow(pyrt_widen(cx) * pyrt_widen(by) - pyrt_widen(cy) * pyrt_widen(bx));
-    realv v = pyrt_narrow(pyrt_widen(ax) * pyrt_widen(cy) - pyrt_widen(ay) * pyrt_widen(cx));
-    realv w = pyrt_narrow(pyrt_widen(bx) * pyrt_widen(ay) - pyrt_widen(by) * pyrt_widen(ax));
-#else
+    /* Rounding is monotonic and FP_CONTRACT is off (real.h), so each edge function rounded
+     * in real has the exact one's sign or is 0, and a shared edge's value in the other
+     * triangle is its exact negative. */
     realv u = cx * by - cy * bx;
     realv v = ax * cy - ay * cx;
     realv w = bx * ay - by * ax;
+#if PYRT_WIDE_IS_WIDER
+    /* the paper's double-precision fallback where some lane's edge function is 0: the
+     * products are exact in double, so it stays 0 only where it truly is (taken always, it
+     * cost 11 % of a 1.3M-triangle mesh's closest hits) */
+    if (pyrt_any(u == R(0.0) || v == R(0.0) || w == R(0.0))) {
+        u = pyrt_narrow(pyrt_widen(cx) * pyrt_widen(by) - pyrt_widen(cy) * pyrt_widen(bx));
+        v = pyrt_narrow(pyrt_widen(ax) * pyrt_widen(cy) - pyrt_widen(ay) * pyrt_widen(cx));
+        w = pyrt_narrow(pyrt_widen(bx) * pyrt_widen(ay) - pyrt_widen(by) * pyrt_widen(ax));
+    }
 #endif
     maskv outside = (u < R(0.0) || v < R(0.0) || w < R(0.0)) &&
                     (u > R(0.0) || v > R(0.0) || w > R(0.0));
