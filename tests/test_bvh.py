@@ -61,6 +61,14 @@ def test_structure(rng):
         assert np.all(tree.box[ch, :3] >= tree.box[inner, :3])
         assert np.all(tree.box[ch, 3:] <= tree.box[inner, 3:])
     assert tree.depth <= bvh.MAX_DEPTH
+    # a tree whose children come in adjacent pairs (one cache line in the kernels), laid out
+    # depth first: an inner left child's pair follows its parent's pair
+    np.testing.assert_array_equal(tree.node[inner, 1], tree.node[inner, 0] + 1)
+    children = np.sort(np.concatenate([tree.node[inner, 0], tree.node[inner, 1]]))
+    np.testing.assert_array_equal(children, np.arange(1, len(tree.node)))
+    left = tree.node[inner, 0]
+    inner_left = ~leaf[left]
+    np.testing.assert_array_equal(tree.node[left[inner_left], 0], left[inner_left] + 2)
     again = bvh.build(tri)
     np.testing.assert_array_equal(again.node, tree.node)  # deterministic
 
