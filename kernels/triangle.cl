@@ -75,6 +75,8 @@ PYRT_FN realv triangle_intersect(vec3 o, pyrt_shear sh, vec3 a, vec3 b, vec3 c, 
 #endif
     maskv outside = (u < R(0.0) || v < R(0.0) || w < R(0.0)) &&
                     (u > R(0.0) || v > R(0.0) || w > R(0.0));
+    if (!pyrt_any(!outside)) /* most faces of a leaf, for a packet: no division then */
+        return (realv)NAN;
     realv det = u + v + w;
     realv inv_det = R(1.0) / det; /* inf or NaN only where the test fails anyway */
     realv t = (u * (sz * az) + v * (sz * bz) + w * (sz * cz)) * inv_det;
