@@ -21,6 +21,8 @@ kernels/render.cl holds these constants. A ray that misses gets the background c
 
 from __future__ import annotations
 
+import sys
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -155,6 +157,23 @@ class Renderer:
                                   or [(0,) * 6], F32).reshape(-1)
         self.materials = material_records(desc)
         self._program = None
+        self._spares: dict[str, np.ndarray] = {}
+        self._spares_lock = threading.Lock()
+
+    def _output(self, key: str, shape, dtype) -> np.ndarray:
+        """An uninitialised output array: the last render's ``key`` array when nothing else
+        references it any more (no result holds it, nor a view of it), else a new one. A
+        reused array's pages are mapped already; fresh ones fault in during the trace, which
+        cost up to a fifth of a 1024x768 showcase trace after other processes had run."""
+        shape = tuple(np.atleast_1d(shape))
+        with self._spares_lock:
+            spare = self._spares.get(key)
+            # references: the dict's, `spare`'s and getrefcount's argument
+            if (spare is not None and spare.shape == shape and spare.dtype == dtype
+                    and sys.getrefcount(spare) == 3):
+                return spare
+            self._spares[key] = fresh = np.empty(shape, dtype)
+            return fresh
 
     # -- the image ---------------------------------------------------------------------------
     def render(self, width: int | None = None, height: int | None = None, *,
@@ -171,10 +190,10 @@ class Renderer:
         n = w * h
 
         def aov(name, shape, dtype):
-            return np.empty(shape, dtype) if name in wanted else None
+            return self._output(name, shape, dtype) if name in wanted else None
 
         out = RenderResult(
-            beauty=np.empty((n, 3), F32), alpha=np.empty(n, F32),
+            beauty=self._output("beauty", (n, 3), F32), alpha=self._output("alpha", n, F32),
             distance=aov("distance", n, F32), normal=aov("normal", (n, 3), F32),
             geometry_id=aov("geometry_id", n, np.int32),
             primitive_id=aov("primitive_id", n, np.int32), stats=RenderStats(w, h))
@@ -221,9 +240,11 @@ class Renderer:
                  out.primitive_id)]
         outputs = list(rows)
         if self.dt != F32:  # the kernel writes reals; the result is float32
-            outputs[:4] = [None if a is None else np.empty(a.shape, self.dt) for a in rows[:4]]
+            outputs[:4] = [None if a is None else self._output(f"real {k}", a.shape, self.dt)
+                           for k, a in enumerate(rows[:4])]
         items = -(-count // lanes(cd))
-        counts = np.zeros((buffers.global_size(items, LOCAL_SIZE), 2), np.int32)
+        counts = self._output("ray counts", (buffers.global_size(items, LOCAL_SIZE), 2),
+                              np.int32)
         outputs.append(counts)
         bufs = [None if a is None else buffers.output_buffer(cd, a) for a in outputs]
         written = [(b, a) for b, a in zip(bufs, outputs, strict=True) if a is not None]

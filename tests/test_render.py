@@ -301,6 +301,24 @@ def test_showcase_matches_povray(tmp_path, dtype):
         assert np.median(err) <= lsb
 
 
+def test_results_held_are_never_written_again_and_dropped_ones_are_reused():
+    desc = load_scene(SHOWCASE)
+    r = Renderer(desc)
+    first = r.render(40, 30)
+    before = {k: getattr(first, k).copy() for k in ("beauty", "alpha", "distance", "normal")}
+    desc.camera.location = [1.0, 2.5, -8.0]  # a different image
+    second = r.render(40, 30)
+    for k, want in before.items():
+        np.testing.assert_array_equal(getattr(first, k), want)
+        assert not np.shares_memory(getattr(first, k), getattr(second, k))
+    assert not np.array_equal(first.beauty, second.beauty)
+    where = second.beauty.__array_interface__["data"][0]
+    del second
+    third = r.render(40, 30)  # the pages of a result nobody holds are reused
+    assert third.beauty.__array_interface__["data"][0] == where
+    np.testing.assert_array_equal(third.beauty, Renderer(desc).render(40, 30).beauty)
+
+
 def test_renderer_reuses_its_programs():
     r = Renderer(parse_scene(LIGHTING))
     a = r.render(10, 8)
