@@ -5,7 +5,9 @@ reflections, and POV-Ray on the same scenes as povexport writes them, run side b
 process, in turns:
 
 - trace: pyrt's camera rays, hits, shadows and shading (``RenderStats.trace_seconds``) of the
-  image alone (``aovs=()``, what POV-Ray computes; with every AOV too, for the record) against
+  image alone (``aovs=()``, what POV-Ray computes; with every AOV too, and a new Renderer's
+  first image, whose output arrays are fresh pages, for the record) of a Renderer that has
+  rendered before (a frame loop's steady state: its dropped results' arrays are reused) against
   POV-Ray's "Trace Time"; rays counted POV-Ray's way (camera + reflected: POV-Ray counts its
   shadow rays apart) and with the shadow rays too;
 - process: the wall time of a whole ``pyrt render`` (Python start, device, kernels from the
@@ -67,7 +69,7 @@ def bench_scene(scene: Path, w: int, h: int, repeats: int, have_povray: bool) ->
     desc = load_scene(scene)
     renderer = Renderer(desc)
     renderer.render(64, 48)  # builds the programs
-    traces, traces_aov, pov, procs, pov_backend = [], [], [], [], []
+    traces, traces_aov, traces_fresh, pov, procs, pov_backend = [], [], [], [], [], []
     with tempfile.TemporaryDirectory() as tmpdir:
         tmp = Path(tmpdir)
         pov_file = tmp / "scene.pov"
@@ -78,6 +80,8 @@ def bench_scene(scene: Path, w: int, h: int, repeats: int, have_povray: bool) ->
             # with every AOV too, for the record
             traces.append(renderer.render(w, h, aovs=()).stats)
             traces_aov.append(renderer.render(w, h).stats)
+            # a new Renderer: its output arrays are fresh pages, as in a first render
+            traces_fresh.append(Renderer(desc).render(w, h, aovs=()).stats)
             procs.append(pyrt_process(scene, w, h, tmp))
             if have_povray:
                 pov.append(povray_run(pov_file, w, h, tmp))
@@ -91,7 +95,9 @@ def bench_scene(scene: Path, w: int, h: int, repeats: int, have_povray: bool) ->
           f"{s.shadow_rays} shadow, {s.reflected_rays} reflected")
     print(f"         {pov_way / trace_s / 1e6:6.2f} Mrays/s counted as POV-Ray does "
           f"(camera + reflected), {s.rays / trace_s / 1e6:6.2f} with shadow rays; "
-          f"with every AOV {statistics.median(t.trace_seconds for t in traces_aov) * 1e3:.1f} ms")
+          f"with every AOV {statistics.median(t.trace_seconds for t in traces_aov) * 1e3:.1f} ms; "
+          f"a new Renderer's first image (fresh output pages) "
+          f"{statistics.median(t.trace_seconds for t in traces_fresh) * 1e3:.1f} ms")
     proc_s = statistics.median(procs)
     print(f"         pyrt render process {proc_s:.2f} s wall")
     if not have_povray:
