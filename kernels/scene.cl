@@ -439,14 +439,12 @@ PYRT_FN void pyrt_offer_face(pyrt_best *b, realv t, int k, int f, vec2 bary, rea
 #define PYRT_MESH_FACES(LR, K, ACTIVE, T_LO, T_HI, STOP, ...)                              \
     {                                                                                       \
         vec3 pyrt_inv = pyrt_slab_inverse((LR).d);                                          \
-        pyrt_shear pyrt_sh = triangle_shear((LR).d); /* once per ray, not per face */       \
+        pyrt_shear pyrt_sh = triangle_shear((LR).o, (LR).d); /* once per ray, not a face */ \
         PYRT_BVH_WALK((LR).o, pyrt_inv, obj_i[4 * (K) + 3], (ACTIVE), (T_LO), (T_HI), (STOP), { \
             for (int f = pyrt_f0; f < pyrt_f1; f++) {                                       \
-                __global const real *pyrt_tri = tri_r + (size_t)f * 9;                      \
                 realv pyrt_u, pyrt_v;                                                       \
-                realv pyrt_t = triangle_intersect((LR).o, pyrt_sh, v3_uniform(pyrt_tri),     \
-                                                  v3_uniform(pyrt_tri + 3),                 \
-                                                  v3_uniform(pyrt_tri + 6), &pyrt_u, &pyrt_v); \
+                realv pyrt_t = triangle_intersect_at((LR).o, pyrt_sh, tri_r + (size_t)f * 9,  \
+                                                     &pyrt_u, &pyrt_v);                     \
                 __VA_ARGS__                                                                 \
             }                                                                               \
         })                                                                                  \

@@ -29,34 +29,40 @@ PYRT_FN void triangle_axes(vec3 d, idxv *kx, idxv *ky, idxv *kz)
     *ky = swap ? x : y;
 }
 
-/* The ray's part of the test, the same for every triangle: the permutation and the shear. */
+/* The ray's part of the test, the same for every triangle: the permutation and the shear.
+ * When every lane has the same permutation (a coherent packet, almost always), `uniform` is
+ * set, (ux, uy, uz) hold it and o_p the lanes' origins permuted: the faces' vertices are then
+ * read in that order directly, with no per-lane selection of components (36 operations a face
+ * fewer; the arithmetic is the same, so are the results). */
 typedef struct {
     idxv kx, ky, kz;
     realv sx, sy, sz;
+    int uniform, ux, uy, uz;
+    vec3 o_p;
 } pyrt_shear;
 
-PYRT_FN pyrt_shear triangle_shear(vec3 d)
+PYRT_FN pyrt_shear triangle_shear(vec3 o, vec3 d)
 {
     pyrt_shear s;
     triangle_axes(d, &s.kx, &s.ky, &s.kz);
     s.sz = R(1.0) / v3_comp(d, s.kz);
     s.sx = v3_comp(d, s.kx) * s.sz;
     s.sy = v3_comp(d, s.ky) * s.sz;
+    s.ux = (int)pyrt_reduce_max(s.kx);
+    s.uy = (int)pyrt_reduce_max(s.ky);
+    s.uz = (int)pyrt_reduce_max(s.kz);
+    s.uniform = (int)pyrt_reduce_min(s.kx) == s.ux && (int)pyrt_reduce_min(s.ky) == s.uy &&
+                (int)pyrt_reduce_min(s.kz) == s.uz;
+    s.o_p = v3(v3_comp(o, s.kx), v3_comp(o, s.ky), v3_comp(o, s.kz));
     return s;
 }
 
-/* One ray (origin o, shear sh of its direction) against one triangle: t (NaN when it does not
- * cross, whatever the window), and the barycentric u, v. */
-PYRT_FN realv triangle_intersect(vec3 o, pyrt_shear sh, vec3 a, vec3 b, vec3 c, realv *u_out,
-                                 realv *v_out)
+/* The edge functions and t from the sheared vertices (relative to the origin, permuted). */
+PYRT_FN realv triangle_solve(pyrt_shear sh, realv ax, realv ay, realv az, realv bx, realv by,
+                             realv bz, realv cx, realv cy, realv cz, realv *u_out,
+                             realv *v_out)
 {
-    idxv kx = sh.kx, ky = sh.ky, kz = sh.kz;
-    realv sx = sh.sx, sy = sh.sy, sz = sh.sz;
-    vec3 pa = v3_sub(a, o), pb = v3_sub(b, o), pc = v3_sub(c, o);
-    realv az = v3_comp(pa, kz), bz = v3_comp(pb, kz), cz = v3_comp(pc, kz);
-    realv ax = v3_comp(pa, kx) - sx * az, ay = v3_comp(pa, ky) - sy * az;
-    realv bx = v3_comp(pb, kx) - sx * bz, by = v3_comp(pb, ky) - sy * bz;
-    realv cx = v3_comp(pc, kx) - sx * cz, cy = v3_comp(pc, ky) - sy * cz;
+    realv sz = sh.sz;
     /* Rounding is monotonic and FP_CONTRACT is off (real.h), so each edge function rounded
      * in real has the exact one's sign or is 0, and a shared edge's value in the other
      * triangle is its exact negative. */
@@ -83,6 +89,34 @@ PYRT_FN realv triangle_intersect(vec3 o, pyrt_shear sh, vec3 a, vec3 b, vec3 c, 
     *u_out = v * inv_det;
     *v_out = w * inv_det;
     return !outside && det != R(0.0) && pyrt_isfinite(t) ? t : (realv)NAN;
+}
+
+/* One ray (origin o, shear sh of its direction) against the triangle of the 9 reals at tri
+ * (a, b, c): t (NaN when it does not cross, whatever the window), and the barycentric u, v. */
+PYRT_FN realv triangle_intersect_at(vec3 o, pyrt_shear sh, __global const real *tri,
+                                    realv *u_out, realv *v_out)
+{
+    realv sx = sh.sx, sy = sh.sy;
+    if (sh.uniform) {
+        int kx = sh.ux, ky = sh.uy, kz = sh.uz;
+        realv az = (realv)tri[kz] - sh.o_p.z, bz = (realv)tri[3 + kz] - sh.o_p.z,
+              cz = (realv)tri[6 + kz] - sh.o_p.z;
+        realv ax = ((realv)tri[kx] - sh.o_p.x) - sx * az,
+              ay = ((realv)tri[ky] - sh.o_p.y) - sy * az;
+        realv bx = ((realv)tri[3 + kx] - sh.o_p.x) - sx * bz,
+              by = ((realv)tri[3 + ky] - sh.o_p.y) - sy * bz;
+        realv cx = ((realv)tri[6 + kx] - sh.o_p.x) - sx * cz,
+              cy = ((realv)tri[6 + ky] - sh.o_p.y) - sy * cz;
+        return triangle_solve(sh, ax, ay, az, bx, by, bz, cx, cy, cz, u_out, v_out);
+    }
+    idxv kx = sh.kx, ky = sh.ky, kz = sh.kz;
+    vec3 pa = v3_sub(v3_uniform(tri), o), pb = v3_sub(v3_uniform(tri + 3), o),
+         pc = v3_sub(v3_uniform(tri + 6), o);
+    realv az = v3_comp(pa, kz), bz = v3_comp(pb, kz), cz = v3_comp(pc, kz);
+    realv ax = v3_comp(pa, kx) - sx * az, ay = v3_comp(pa, ky) - sy * az;
+    realv bx = v3_comp(pb, kx) - sx * bz, by = v3_comp(pb, ky) - sy * bz;
+    realv cx = v3_comp(pc, kx) - sx * cz, cy = v3_comp(pc, ky) - sy * cz;
+    return triangle_solve(sh, ax, ay, az, bx, by, bz, cx, cy, cz, u_out, v_out);
 }
 
 PYRT_FN vec3 triangle_normal(vec3 a, vec3 b, vec3 c)
