@@ -134,7 +134,8 @@ def material_records(desc: SceneDescription) -> np.ndarray:
 
 
 class Renderer:
-    """Everything a render needs, built once: geometry, shadow casters, materials, lights."""
+    """Everything a render needs, built once: geometry, shadow casters, materials, lights.
+    Renders in a loop reuse the output arrays of results that are no longer referenced."""
 
     def __init__(self, desc: SceneDescription, *, dtype=np.float32,
                  device: DeviceLike = None) -> None:
