@@ -440,7 +440,8 @@ PYRT_FN void pyrt_offer_face(pyrt_best *b, realv t, int k, int f, vec2 bary, rea
     {                                                                                       \
         vec3 pyrt_inv = pyrt_slab_inverse((LR).d);                                          \
         pyrt_shear pyrt_sh = triangle_shear((LR).o, (LR).d); /* once per ray, not a face */ \
-        PYRT_BVH_WALK((LR).o, pyrt_inv, obj_i[4 * (K) + 3], (ACTIVE), (T_LO), (T_HI), (STOP), { \
+        PYRT_BVH_WALK((LR).o, pyrt_inv, obj_i[4 * (K) + 3], (ACTIVE), (T_LO), (T_HI), (STOP), \
+                      1, {                                                                  \
             for (int f = pyrt_f0; f < pyrt_f1; f++) {                                       \
                 realv pyrt_u, pyrt_v;                                                       \
                 realv pyrt_t = triangle_intersect_at((LR).o, pyrt_sh, tri_r + (size_t)f * 9,  \
@@ -498,7 +499,8 @@ PYRT_FN void pyrt_closest_object(pyrt_best *best, int k, pyrt_ray r, wvec3 ow, w
             __VA_ARGS__                                                                     \
         }                                                                                   \
         vec3 pyrt_top_inv = pyrt_slab_inverse((R_).d);                                      \
-        PYRT_BVH_WALK((R_).o, pyrt_top_inv, top[0], (ACTIVE), (R_).t_min, (T_HI), (STOP), {   \
+        PYRT_BVH_WALK((R_).o, pyrt_top_inv, top[0], (ACTIVE), (R_).t_min, (T_HI), (STOP),     \
+                      0, {                                                                  \
             for (int pyrt_j = pyrt_f0; pyrt_j < pyrt_f1; pyrt_j++) {                        \
                 int K = top[pyrt_j];                                                        \
                 __VA_ARGS__                                                                 \

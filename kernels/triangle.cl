@@ -178,11 +178,27 @@ PYRT_FN maskv pyrt_box_hit(__global const real *b, vec3 o, vec3 inv, realv t_lo,
     return pyrt_max(near, t_lo) <= pyrt_min(far, t_hi);
 }
 
+/* Start loading the faces of the node at n if it is a leaf (its 9·count reals in tri_r):
+ * called when some lane meets its box, so that the wait for them overlaps the rest of the
+ * walk up to the leaf's visit (+9 % on icospheres of 1.3M and 82k faces). */
+#define PYRT_REALS_PER_LINE (64 / (int)sizeof(real))
+PYRT_FN void pyrt_prefetch_faces(__global const real *tri_r, __global const real *n)
+{
+    int first = pyrt_node_child(n, 0), count = -pyrt_node_child(n, 1);
+    if (count > 0) {
+        __global const real *t = tri_r + (size_t)first * 9;
+        for (int i = 0; i < 9 * count; i += PYRT_REALS_PER_LINE)
+            __builtin_prefetch(t + i);
+    }
+}
+
 /* Visit the leaves of the BVH rooted at `root` that some lane of `active` may reach with t in
  * [T_LO, T_HI] (T_HI is re-read at every box, so a closest-hit search shrinks it): the block
  * (the variadic rest, so that it may hold commas) runs with `pyrt_f0`, `pyrt_f1` the leaf's
- * triangle range; STOP (evaluated after each leaf) ends the walk early. */
-#define PYRT_BVH_WALK(O, INV, ROOT, ACTIVE, T_LO, T_HI, STOP, ...)                         \
+ * triangle range; STOP (evaluated after each leaf) ends the walk early. FACES: 1 when the
+ * leaves hold faces of tri_r (prefetched), 0 for other items (a compile-time constant: a
+ * run-time test cost most of the prefetch's gain). */
+#define PYRT_BVH_WALK(O, INV, ROOT, ACTIVE, T_LO, T_HI, STOP, FACES, ...)                  \
     {                                                                                       \
         int pyrt_stack[PYRT_BVH_STACK];                                                     \
         int pyrt_sp = 0;                                                                    \
@@ -207,6 +223,12 @@ PYRT_FN maskv pyrt_box_hit(__global const real *b, vec3 o, vec3 inv, realv t_lo,
             maskv pyrt_hb = (ACTIVE) && pyrt_box_hit(pyrt_node(bvh, pyrt_b), (O), (INV),    \
                                                      (T_LO), (T_HI), &pyrt_eb);             \
             bool pyrt_ga = pyrt_any(pyrt_ha), pyrt_gb = pyrt_any(pyrt_hb);                  \
+            if (FACES) { /* a constant; the far child first: it waits longest */            \
+                if (pyrt_gb)                                                                \
+                    pyrt_prefetch_faces(tri_r, pyrt_node(bvh, pyrt_b));                     \
+                if (pyrt_ga)                                                                \
+                    pyrt_prefetch_faces(tri_r, pyrt_node(bvh, pyrt_a));                     \
+            }                                                                               \
             if (pyrt_ga && pyrt_gb) {                                                       \
                 real pyrt_na = pyrt_reduce_min_real(pyrt_ha ? pyrt_ea : (realv)INFINITY);   \
                 real pyrt_nb = pyrt_reduce_min_real(pyrt_hb ? pyrt_eb : (realv)INFINITY);   \
