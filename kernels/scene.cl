@@ -298,9 +298,10 @@ PYRT_FN pyrt_local_ray pyrt_object_ray(wvec3 ow, wvec3 dw, __global const wide *
 }
 
 /* World-space unit normal and uv of each lane's crossing at the local point pp: object k
- * (type `type`) at local t `tl` on `part`; for meshes `part` is the global triangle index and
- * bary its (u, v). Lanes may hold different objects: their records are gathered, and only the
- * types present in some lane are evaluated. */
+ * (type `type`) at local t `tl` on `part`; for meshes `part` is the global triangle index,
+ * bary its (u, v) and pp the face's geometric normal (pyrt_offer_face). Lanes may hold
+ * different objects: their records are gathered, and only the types present in some lane are
+ * evaluated. */
 PYRT_FN vec3 pyrt_surface(wvec3 ow, wvec3 dw, vec3 pp, idxv k, idxv type, idxv part, realv tl,
                           vec2 bary, __global const int *obj_flags, __global const wide *obj_r,
                           __global const real *tri_r, vec2 *uv)
@@ -365,10 +366,7 @@ PYRT_FN vec3 pyrt_surface(wvec3 ow, wvec3 dw, vec3 pp, idxv k, idxv type, idxv p
     }
     maskv mesh = type == PYRT_MESH;
     if (pyrt_any(mesh)) {
-        idxv vo = (mesh ? part : (idxv)0) * 9;
-        vec3 tn = triangle_normal(v3_gather(tri_r, vo), v3_gather(tri_r + 3, vo),
-                                  v3_gather(tri_r + 6, vo));
-        n = v3_select(mesh, tn, n);
+        n = v3_select(mesh, pp, n); /* the face normal, from pyrt_offer_face */
         st = v2(mesh ? bary.u : st.u, mesh ? bary.v : st.v);
     }
     *uv = st;
@@ -384,7 +382,8 @@ typedef struct {
     idxv type;
     idxv part;  /* part, or the global triangle index */
     vec2 bary;
-    vec3 p;     /* the hit point in the object's local frame */
+    vec3 p;     /* the hit point in the object's local frame; for a mesh face, its geometric
+                 * normal (B − A) × (C − A) instead (the surface stage needs no more) */
 } pyrt_best;
 
 /* Keep the crossing where it is nearer. Objects are visited in id order and only a strictly
@@ -416,7 +415,8 @@ PYRT_FN void pyrt_offer(pyrt_best *b, realv t, realv tl, int k, int type, idxv p
  * of the same mesh (a ray through a shared edge or vertex) the lower face index wins, as in a
  * loop over the faces in order, whatever order the BVH visits them in. */
 PYRT_FN void pyrt_offer_face(pyrt_best *b, realv t, int k, int f, vec2 bary, realv t_min,
-                             pyrt_local_ray lr, __global const int *tri_face)
+                             pyrt_local_ray lr, __global const int *tri_face,
+                             __global const real *tri_r)
 {
     maskv better = t > t_min && (t < b->t || (t == b->t && (idxv)k < b->k));
     maskv tie = t > t_min && t == b->t && b->k == (idxv)k;
@@ -424,7 +424,19 @@ PYRT_FN void pyrt_offer_face(pyrt_best *b, realv t, int k, int f, vec2 bary, rea
         idxv held = pyrt_gather_int(tri_face, tie ? b->part : (idxv)0);
         better = better || (tie && (idxv)tri_face[f] < held);
     }
-    pyrt_take(b, better, t, t, k, PYRT_MESH, (idxv)f, bary, lr);
+    if (!pyrt_any(better))
+        return;
+    b->t = better ? t : b->t;
+    b->k = better ? (idxv)k : b->k;
+    b->type = better ? (idxv)PYRT_MESH : b->type;
+    b->part = better ? (idxv)f : b->part;
+#if PYRT_WITH_SURFACE
+    /* the face's normal from its vertices, the same in every lane: computed here, once per
+     * face taken, rather than gathered for each lane in the surface stage */
+    b->p = v3_select(better, triangle_face_normal(tri_r + (size_t)f * 9), b->p);
+    b->tl = better ? t : b->tl;
+    b->bary = v2(better ? bary.u : b->bary.u, better ? bary.v : b->bary.v);
+#endif
 }
 
 /* Outputs: t (n) real, INFINITY on a miss; geom (n) int, −1; prim (n) int, −1; hit (n) uchar;
@@ -465,7 +477,8 @@ PYRT_FN void pyrt_closest_object(pyrt_best *best, int k, pyrt_ray r, wvec3 ow, w
     pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags, real_ray);
     if (type == PYRT_MESH) {
         PYRT_MESH_FACES(lr, k, valid, r.t_min, best->t, false, {
-            pyrt_offer_face(best, pyrt_t, k, f, v2(pyrt_u, pyrt_v), r.t_min, lr, tri_face);
+            pyrt_offer_face(best, pyrt_t, k, f, v2(pyrt_u, pyrt_v), r.t_min, lr, tri_face,
+                            tri_r);
         })
         return;
     }
@@ -727,7 +740,8 @@ __kernel void scene_list(PYRT_SCENE_ARGS, __global const long *offsets, __global
         if (type == PYRT_MESH) {
             PYRT_MESH_FACES(lr, k, true, r.t_min, r.t_max, false, {
                 if (pyrt_t_in_window(pyrt_t, r.t_min, r.t_max)) {
-                    vec3 n = pyrt_surface(ow, dw, v3_zero(), k, PYRT_MESH, f, pyrt_t,
+                    vec3 n = pyrt_surface(ow, dw, triangle_face_normal(tri_r + (size_t)f * 9),
+                                          k, PYRT_MESH, f, pyrt_t,
                                           v2(pyrt_u, pyrt_v), obj_i + 1, obj_r, tri_r, &uv);
                     pyrt_list_put(first + count++, pyrt_t, k, tri_face[f], n, t_out, geom_out,
                                   prim_out, normal_out);

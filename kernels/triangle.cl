@@ -119,9 +119,14 @@ PYRT_FN realv triangle_intersect_at(vec3 o, pyrt_shear sh, __global const real *
     return triangle_solve(sh, ax, ay, az, bx, by, bz, cx, cy, cz, u_out, v_out);
 }
 
-PYRT_FN vec3 triangle_normal(vec3 a, vec3 b, vec3 c)
+/* The geometric normal (B − A) × (C − A) of the face whose 9 reals are at v, in every lane
+ * (scalar arithmetic: the vertices are the same for all lanes). */
+PYRT_FN vec3 triangle_face_normal(__global const real *v)
 {
-    return v3_cross(v3_sub(b, a), v3_sub(c, a));
+    real e1x = v[3] - v[0], e1y = v[4] - v[1], e1z = v[5] - v[2];
+    real e2x = v[6] - v[0], e2y = v[7] - v[1], e2z = v[8] - v[2];
+    return v3((realv)(e1y * e2z - e1z * e2y), (realv)(e1z * e2x - e1x * e2z),
+              (realv)(e1x * e2y - e1y * e2x));
 }
 
 /* ---- meshes: a BVH per mesh (pyrt/bvh.py builds it; pack.py places it) ------------------
