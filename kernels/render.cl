@@ -259,8 +259,7 @@ __kernel void render_block(__global const int *obj_i, __global const wide *obj_r
         if (camera) {
             realv t_hit = hit ? best.t : (realv)INFINITY;
             idxv geom = hit ? best.k : (idxv)(-1);
-            idxv prim = any_hit && prim_out != 0 ? pyrt_primitive_id(best, tri_face) : (idxv)(-1);
-            prim = hit ? prim : (idxv)(-1);
+            idxv prim = hit ? best.part : (idxv)(-1);
             vec3 ns = v3_select(hit, n, v3_zero());
             realv a = hit ? (realv)R(1.0) : (realv)R(0.0);
             PYRT_STORE_LANES(w, { alpha[i] = PYRT_AT(a); },

@@ -298,10 +298,9 @@ PYRT_FN pyrt_local_ray pyrt_object_ray(wvec3 ow, wvec3 dw, __global const wide *
 }
 
 /* World-space unit normal and uv of each lane's crossing at the local point pp: object k
- * (type `type`) at local t `tl` on `part`; for meshes `part` is the global triangle index,
- * bary its (u, v) and pp the face's geometric normal (pyrt_offer_face). Lanes may hold
- * different objects: their records are gathered, and only the types present in some lane are
- * evaluated. */
+ * (type `type`) at local t `tl` on `part`; for mesh faces bary is their (u, v) and pp their
+ * geometric normal (pyrt_offer_face), `part` unused. Lanes may hold different objects: their
+ * records are gathered, and only the types present in some lane are evaluated. */
 PYRT_FN vec3 pyrt_surface(wvec3 ow, wvec3 dw, vec3 pp, idxv k, idxv type, idxv part, realv tl,
                           vec2 bary, __global const int *obj_flags, __global const wide *obj_r,
                           __global const real *tri_r, vec2 *uv)
@@ -380,7 +379,7 @@ typedef struct {
     realv tl;   /* the same crossing's local t, for the surface */
     idxv k;     /* object (= geometry id), −1 */
     idxv type;
-    idxv part;  /* part, or the global triangle index */
+    idxv part;  /* part; for a mesh face its index in the mesh (the primitive id) */
     vec2 bary;
     vec3 p;     /* the hit point in the object's local frame; for a mesh face, its geometric
                  * normal (B − A) × (C − A) instead (the surface stage needs no more) */
@@ -413,23 +412,23 @@ PYRT_FN void pyrt_offer(pyrt_best *b, realv t, realv tl, int k, int type, idxv p
 
 /* A mesh face f (global index) of object k: nearer wins, and on an exact tie with another face
  * of the same mesh (a ray through a shared edge or vertex) the lower face index wins, as in a
- * loop over the faces in order, whatever order the BVH visits them in. */
+ * loop over the faces in order, whatever order the BVH visits them in. The best keeps the
+ * face's index in its mesh (tri_face[f]), read once here rather than gathered per lane. */
 PYRT_FN void pyrt_offer_face(pyrt_best *b, realv t, int k, int f, vec2 bary, realv t_min,
                              pyrt_local_ray lr, __global const int *tri_face,
                              __global const real *tri_r)
 {
     maskv better = t > t_min && (t < b->t || (t == b->t && (idxv)k < b->k));
-    maskv tie = t > t_min && t == b->t && b->k == (idxv)k;
-    if (pyrt_any(tie)) {
-        idxv held = pyrt_gather_int(tri_face, tie ? b->part : (idxv)0);
-        better = better || (tie && (idxv)tri_face[f] < held);
-    }
+    if (!pyrt_any(better || t == b->t))
+        return;
+    int face = tri_face[f];
+    better = better || (t > t_min && t == b->t && b->k == (idxv)k && (idxv)face < b->part);
     if (!pyrt_any(better))
         return;
     b->t = better ? t : b->t;
     b->k = better ? (idxv)k : b->k;
     b->type = better ? (idxv)PYRT_MESH : b->type;
-    b->part = better ? (idxv)f : b->part;
+    b->part = better ? (idxv)face : b->part;
 #if PYRT_WITH_SURFACE
     /* the face's normal from its vertices, the same in every lane: computed here, once per
      * face taken, rather than gathered for each lane in the surface stage */
@@ -547,15 +546,6 @@ PYRT_FN void pyrt_find_closest(pyrt_best *best, pyrt_ray r, wvec3 ow, wvec3 dw, 
     })
 }
 
-/* A mesh hit's primitive id is the face index within its mesh; other parts are as found. */
-PYRT_FN idxv pyrt_primitive_id(pyrt_best best, __global const int *tri_face)
-{
-    maskv mesh = best.type == PYRT_MESH;
-    if (!pyrt_any(mesh))
-        return best.part;
-    return mesh ? pyrt_gather_int(tri_face, mesh ? best.part : (idxv)0) : best.part;
-}
-
 /* The closest hit of work-item w's lanes and its outputs (scene_closest_hit). */
 PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, bool real_ray,
                           __global const int *obj_i,
@@ -575,7 +565,7 @@ PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, bool real_ra
     /* lanes that missed take a lane that hit's object, so that the surface stage sees one
      * object whenever all hits are on one */
     idxv k_safe = hit ? best.k : (idxv)pyrt_reduce_max(hit ? best.k : (idxv)0);
-    idxv prim = pyrt_primitive_id(best, tri_face);
+    idxv prim = best.part; /* a mesh face's index in its mesh (pyrt_offer_face) */
     realv t_hit = hit ? best.t : (realv)INFINITY;
     idxv geom = hit ? best.k : (idxv)(-1);
     prim = hit ? prim : (idxv)(-1);
