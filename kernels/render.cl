@@ -263,26 +263,26 @@ __kernel void render_block(__global const int *obj_i, __global const wide *obj_r
             vec3 ns = v3_select(hit, n, v3_zero());
             realv a = hit ? (realv)R(1.0) : (realv)R(0.0);
             PYRT_STORE_LANES(w, { alpha[i] = PYRT_AT(a); },
-                             { pyrt_store_block(a, alpha + i0); })
+                             { pyrt_store_rows(a, alpha + i0, pyrt_row); })
             /* the AOVs are optional (null where not asked for) */
             if (distance != 0) {
                 PYRT_STORE_LANES(w, { distance[i] = PYRT_AT(t_hit); },
-                                 { pyrt_store_block(t_hit, distance + i0); })
+                                 { pyrt_store_rows(t_hit, distance + i0, pyrt_row); })
             }
             if (geom_out != 0) {
                 PYRT_STORE_LANES(w, { geom_out[i] = (int)PYRT_AT(geom); },
-                                 { pyrt_store_int_block(geom, geom_out + i0); })
+                                 { pyrt_store_int_rows(geom, geom_out + i0, pyrt_row); })
             }
             if (prim_out != 0) {
                 PYRT_STORE_LANES(w, { prim_out[i] = (int)PYRT_AT(prim); },
-                                 { pyrt_store_int_block(prim, prim_out + i0); })
+                                 { pyrt_store_int_rows(prim, prim_out + i0, pyrt_row); })
             }
             if (normal_out != 0) {
                 PYRT_STORE_LANES(w, {
                     normal_out[3 * i] = PYRT_AT(ns.x);
                     normal_out[3 * i + 1] = PYRT_AT(ns.y);
                     normal_out[3 * i + 2] = PYRT_AT(ns.z);
-                }, { pyrt_store3_block(ns, normal_out + 3 * i0); })
+                }, { pyrt_store3_rows(ns, normal_out + 3 * i0, pyrt_row); })
             }
         }
         if (!any_hit)
@@ -376,7 +376,7 @@ __kernel void render_block(__global const int *obj_i, __global const wide *obj_r
         beauty[3 * i + 1] = PYRT_AT(sum.g);
         beauty[3 * i + 2] = PYRT_AT(sum.b);
     }, {
-        pyrt_store3_block(v3(sum.r, sum.g, sum.b), beauty + 3 * i0);
+        pyrt_store3_rows(v3(sum.r, sum.g, sum.b), beauty + 3 * i0, pyrt_row);
     })
     ray_counts[2 * w] = n_shadow;
     ray_counts[2 * w + 1] = n_reflected;

@@ -97,6 +97,12 @@ PYRT_FN size_t pyrt_lane_ray(size_t w, uint l, uint tile_w)
     return w * PYRT_LANES + l;
 }
 
+/* Whether all of work-item w's lanes hold rays (their loads and stores can be vectors). */
+PYRT_FN bool pyrt_whole_work_item(size_t w, uint tile_w, ulong n_rays)
+{
+    return pyrt_lane_ray(w, PYRT_LANES - 1, tile_w) < n_rays;
+}
+
 /* pyrt_lane_ray(w, l, tile_w) − pyrt_lane_ray(w, 0, tile_w) */
 PYRT_FN size_t pyrt_lane_offset(uint l, uint tile_w)
 {
@@ -119,8 +125,8 @@ PYRT_FN vec3 pyrt_load_rows(size_t w, ulong n_rays, uint tile_w, __global const 
     if (stride == 0)
         return v3_uniform(a + 3 * offset);
 #if PYRT_BLOCKS
-    if (stride == 1 && tile_w == 0 && (w + 1) * PYRT_LANES <= n_rays)
-        return pyrt_load3_block(a + 3 * (w * PYRT_LANES + offset));
+    if (stride == 1 && pyrt_whole_work_item(w, tile_w, n_rays))
+        return pyrt_load3_rows(a + 3 * (pyrt_lane_ray(w, 0, tile_w) + offset), tile_w);
 #endif
     realv x, y, z;
 #if PYRT_LANES == 1
@@ -146,8 +152,8 @@ PYRT_FN realv pyrt_load_reals(size_t w, ulong n_rays, uint tile_w, __global cons
     if (stride == 0)
         return (realv)a[0];
 #if PYRT_BLOCKS
-    if (stride == 1 && tile_w == 0 && (w + 1) * PYRT_LANES <= n_rays)
-        return pyrt_load_block(a + w * PYRT_LANES);
+    if (stride == 1 && pyrt_whole_work_item(w, tile_w, n_rays))
+        return pyrt_load_rows_1(a + pyrt_lane_ray(w, 0, tile_w), tile_w);
 #endif
 #if PYRT_LANES == 1
     return a[PYRT_RAY_INDEX(w, 0) * stride];
@@ -185,9 +191,12 @@ PYRT_FN pyrt_ray pyrt_load_rays(size_t w, ulong n_rays, uint tile_w, __global co
 #define PYRT_AT(v) (v)
 #else
 #if PYRT_BLOCKS
+/* BLOCK runs with i0, the first lane's ray, and pyrt_row: 0 (16 consecutive rays) or tile_w
+ * (a 4x4 tile), for the *_rows stores of common/lanes.h */
 #define PYRT_TRY_BLOCK(w, BLOCK)                                                            \
-    if (tile_w == 0 && ((w) + 1) * PYRT_LANES <= n_rays) {                                  \
-        size_t i0 = (w) * PYRT_LANES;                                                       \
+    if (pyrt_whole_work_item((w), tile_w, n_rays)) {                                        \
+        size_t i0 = pyrt_lane_ray((w), 0, tile_w);                                          \
+        size_t pyrt_row = tile_w;                                                           \
         BLOCK                                                                               \
     } else
 #else
@@ -576,10 +585,10 @@ PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, bool real_ra
         prim_out[i] = (int)PYRT_AT(prim);
         hit_out[i] = (uchar)PYRT_AT(hit01);
     }, {
-        pyrt_store_block(t_hit, t_out + i0);
-        pyrt_store_int_block(geom, geom_out + i0);
-        pyrt_store_int_block(prim, prim_out + i0);
-        pyrt_store_uchar_block(hit01, hit_out + i0);
+        pyrt_store_rows(t_hit, t_out + i0, pyrt_row);
+        pyrt_store_int_rows(geom, geom_out + i0, pyrt_row);
+        pyrt_store_int_rows(prim, prim_out + i0, pyrt_row);
+        pyrt_store_uchar_rows(hit01, hit_out + i0, pyrt_row);
     })
 #if PYRT_WITH_SURFACE
     vec2 uv;
@@ -597,9 +606,9 @@ PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, bool real_ra
         normal_out[3 * i + 2] = PYRT_AT(n.z);
         front_out[i] = (uchar)PYRT_AT(front);
     }, {
-        pyrt_store2_block(u, v, uv_out + 2 * i0);
-        pyrt_store3_block(n, normal_out + 3 * i0);
-        pyrt_store_uchar_block(front, front_out + i0);
+        pyrt_store2_rows(u, v, uv_out + 2 * i0, pyrt_row);
+        pyrt_store3_rows(n, normal_out + 3 * i0, pyrt_row);
+        pyrt_store_uchar_rows(front, front_out + i0, pyrt_row);
     })
 #endif
 }
@@ -680,7 +689,8 @@ __kernel void scene_any_hit(PYRT_SCENE_ARGS, __global uchar *occluded_out)
     size_t w = get_global_id(0);
     idxv count = pyrt_tally(PYRT_LOAD_RAYS(w), obj_i, obj_r, n_obj, tri_r, bvh, top, true, 0, -1);
     PYRT_STORE_LANES(w, { occluded_out[i] = PYRT_AT(count) > 0 ? 1 : 0; },
-                     { pyrt_store_uchar_block(count > 0 ? (idxv)1 : (idxv)0, occluded_out + i0); })
+                     { pyrt_store_uchar_rows(count > 0 ? (idxv)1 : (idxv)0, occluded_out + i0,
+                                             pyrt_row); })
 }
 
 /* Output: count (n) int, the crossings in the window. */
@@ -690,7 +700,7 @@ __kernel void scene_count(PYRT_SCENE_ARGS, __global int *count_out)
     idxv count = pyrt_tally(PYRT_LOAD_RAYS(w), obj_i, obj_r, n_obj, tri_r, bvh, top, false, 0,
                             -1);
     PYRT_STORE_LANES(w, { count_out[i] = (int)PYRT_AT(count); },
-                     { pyrt_store_int_block(count, count_out + i0); })
+                     { pyrt_store_int_rows(count, count_out + i0, pyrt_row); })
 }
 #endif
 

@@ -295,6 +295,16 @@ def test_image_shaped_batches_give_the_same_results_in_tiles(dtype, rng):
     np.testing.assert_array_equal(cnt.reshape(-1), scene.count_intersections(
         origins=[0, 0, -4], directions=flat, dtype=dtype))
     assert a.hit.mean() > 0.15
+    # per-pixel origins and windows: the tiles' row loads of every input
+    origins = rng.normal(scale=0.05, size=dirs.shape) + [0, 0, -4]
+    tmin = rng.uniform(0, 2, size=dirs.shape[:2])
+    tmax = rng.uniform(3, 6, size=dirs.shape[:2])
+    a = scene.cast_rays(origins=origins, directions=dirs, tmin=tmin, tmax=tmax, dtype=dtype)
+    b = scene.cast_rays(origins=origins.reshape(-1, 3), directions=flat, tmin=tmin.reshape(-1),
+                        tmax=tmax.reshape(-1), dtype=dtype)
+    for key in a:
+        np.testing.assert_array_equal(a[key].reshape(b[key].shape), b[key], err_msg=key)
+    assert 0.05 < a.hit.mean() < 0.95
 
 
 def test_incoherent_batches_are_traced_sorted_with_the_same_results(dtype, rng, monkeypatch):
