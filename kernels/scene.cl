@@ -53,6 +53,15 @@
 
 #define PYRT_FLAG_TRANSFORM 1
 
+/* PYRT_TYPES (a build option, queries.py): bit 1 << type for each type the scene holds. The
+ * code of the other types is left out of the program, so the compiler lays out registers for
+ * the routines that run (a torus alone ran 25-40 % slower inside the every-type kernel, and
+ * how much slower moved with unrelated changes elsewhere in it). Default: every type. */
+#ifndef PYRT_TYPES
+#define PYRT_TYPES 0x3FF
+#endif
+#define PYRT_HAS(T) (((PYRT_TYPES) >> (T)) & 1)
+
 /* Types whose ray is moved next to the object's reference point (pyrt_local): all but the
  * planar ones met from the ray's own origin and the unbounded ones (a scalar or a mask). */
 #define PYRT_RECENTRED(T)                                                                   \
@@ -266,15 +275,21 @@ PYRT_FN void pyrt_analytic_crossings(int type, pyrt_local_ray lr, __global const
 {
     pyrt_crossings_clear(c);
     switch (type) {
-    case PYRT_SPHERE: sphere_crossings(lr, prm, flags, c); break;
-    case PYRT_PLANE: plane_crossings(lr, prm, flags, c); break;
-    case PYRT_BOX: box_crossings(lr, prm, flags, c); break;
-    case PYRT_CYLINDER: cylinder_crossings(lr, prm, flags, c); break;
-    case PYRT_CONE: cone_crossings(lr, prm, flags, c); break;
-    case PYRT_DISC: disc_crossings(lr, prm, flags, c); break;
-    case PYRT_TORUS: torus_crossings(lr, prm, flags, c); break;
-    case PYRT_INF_CYLINDER: infinite_cylinder_crossings(lr, prm, c); break;
-    case PYRT_INF_CONE: infinite_cone_crossings(lr, prm, c); break;
+#define PYRT_CASE(T, CALL)                                                                   \
+    case T:                                                                                 \
+        if (PYRT_HAS(T))                                                                    \
+            CALL;                                                                           \
+        break;
+    PYRT_CASE(PYRT_SPHERE, sphere_crossings(lr, prm, flags, c))
+    PYRT_CASE(PYRT_PLANE, plane_crossings(lr, prm, flags, c))
+    PYRT_CASE(PYRT_BOX, box_crossings(lr, prm, flags, c))
+    PYRT_CASE(PYRT_CYLINDER, cylinder_crossings(lr, prm, flags, c))
+    PYRT_CASE(PYRT_CONE, cone_crossings(lr, prm, flags, c))
+    PYRT_CASE(PYRT_DISC, disc_crossings(lr, prm, flags, c))
+    PYRT_CASE(PYRT_TORUS, torus_crossings(lr, prm, flags, c))
+    PYRT_CASE(PYRT_INF_CYLINDER, infinite_cylinder_crossings(lr, prm, c))
+    PYRT_CASE(PYRT_INF_CONE, infinite_cone_crossings(lr, prm, c))
+#undef PYRT_CASE
     default: break;
     }
 }
@@ -341,7 +356,7 @@ PYRT_FN vec3 pyrt_surface(wvec3 ow, wvec3 dw, vec3 pp, idxv k, idxv type, idxv p
 #define PYRT_SURFACE_OF(TYPE, name)                                                        \
     {                                                                                      \
         maskv here = type == PYRT_##TYPE;                                                  \
-        if (pyrt_any(here)) {                                                              \
+        if (PYRT_HAS(PYRT_##TYPE) && pyrt_any(here)) {                                     \
             n = v3_select(here, name##_normal(p, part, prm), n);                           \
             vec2 s = name##_uv(p, part, prm);                                              \
             st = v2(here ? s.u : st.u, here ? s.v : st.v);                                 \
@@ -360,7 +375,7 @@ PYRT_FN vec3 pyrt_surface(wvec3 ow, wvec3 dw, vec3 pp, idxv k, idxv type, idxv p
     /* thin tubes (r < (R + r)/10) take the normal refined in wide (torus.cl): a float32 hit
      * point's error δ turns into δ/r there; fat ones are within 2e-6 rad without it */
     maskv torus = type == PYRT_TORUS;
-    if (pyrt_any(torus)) {
+    if (PYRT_HAS(PYRT_TORUS) && pyrt_any(torus)) {
         maskv thin = torus && lrec_at(prm, 1) < R(0.1) * (lrec_at(prm, 0) + lrec_at(prm, 1));
         if (pyrt_any(thin)) {
             pyrt_local_ray lr = pyrt_local(ow, dw, f, xf, recentre);
@@ -368,12 +383,12 @@ PYRT_FN vec3 pyrt_surface(wvec3 ow, wvec3 dw, vec3 pp, idxv k, idxv type, idxv p
         }
     }
     maskv unbounded = type == PYRT_INF_CYLINDER || type == PYRT_INF_CONE;
-    if (pyrt_any(unbounded)) {
+    if ((PYRT_HAS(PYRT_INF_CYLINDER) || PYRT_HAS(PYRT_INF_CONE)) && pyrt_any(unbounded)) {
         pyrt_local_ray lr = pyrt_local(ow, dw, f, xf, recentre);
         n = v3_select(unbounded, infinite_normal_refined(lr, tl, prm, type == PYRT_INF_CONE), n);
     }
     maskv mesh = type == PYRT_MESH;
-    if (pyrt_any(mesh)) {
+    if (PYRT_HAS(PYRT_MESH) && pyrt_any(mesh)) {
         n = v3_select(mesh, pp, n); /* the face normal, from pyrt_offer_face */
         st = v2(mesh ? bary.u : st.u, mesh ? bary.v : st.v);
     }
@@ -483,7 +498,7 @@ PYRT_FN void pyrt_closest_object(pyrt_best *best, int k, pyrt_ray r, wvec3 ow, w
     if (!pyrt_may_hit_bound(rec, r, bound, best->t, valid))
         return;
     pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags, real_ray);
-    if (type == PYRT_MESH) {
+    if (PYRT_HAS(PYRT_MESH) && type == PYRT_MESH) {
         PYRT_MESH_FACES(lr, k, valid, r.t_min, best->t, false, {
             pyrt_offer_face(best, pyrt_t, k, f, v2(pyrt_u, pyrt_v), r.t_min, lr, tri_face,
                             tri_r);
@@ -647,7 +662,7 @@ PYRT_FN idxv pyrt_tally_object(int k, pyrt_ray r, wvec3 ow, wvec3 dw, maskv acti
     if (!pyrt_may_hit_bound(rec, r, bound, r.t_max, active))
         return count;
     pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags, true);
-    if (type == PYRT_MESH) {
+    if (PYRT_HAS(PYRT_MESH) && type == PYRT_MESH) {
         PYRT_MESH_FACES(lr, k, active, r.t_min, r.t_max, stop && !pyrt_any(active && count == 0),
                         { count += pyrt_in_window(pyrt_t, r.t_min, r.t_max); })
         return count;
@@ -737,7 +752,7 @@ __kernel void scene_list(PYRT_SCENE_ARGS, __global const long *offsets, __global
         int type = obj_i[4 * k], flags = obj_i[4 * k + 1];
         __global const wide *rec = pyrt_record(obj_r, k);
         pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags, true);
-        if (type == PYRT_MESH) {
+        if (PYRT_HAS(PYRT_MESH) && type == PYRT_MESH) {
             PYRT_MESH_FACES(lr, k, true, r.t_min, r.t_max, false, {
                 if (pyrt_t_in_window(pyrt_t, r.t_min, r.t_max)) {
                     vec3 n = pyrt_surface(ow, dw, triangle_face_normal(tri_r + (size_t)f * 9),

@@ -35,7 +35,7 @@ from .device import DeviceLike, get_device
 from .imageio import AOV_NAMES
 from .precision import resolve_dtype
 from .programs import get_program
-from .queries import LOCAL_SIZE, lanes, scene_arguments
+from .queries import LOCAL_SIZE, lanes, scene_arguments, type_mask
 from .scenefile import Finish, SceneDescription
 
 BLOCK_PIXELS = 1 << 20    # pixels per launch: progress granularity, bounded memory (each launch
@@ -200,8 +200,9 @@ class Renderer:
             primitive_id=aov("primitive_id", n, np.int32), stats=RenderStats(w, h))
         cd = self.device
         if self._program is None:  # a cold build is not trace time
+            packed = scene_arguments(self.scene, self.dt, cd)[0]
             options = ("-D", f"PYRT_HAS_FP64={int(cd.has_fp64)}",
-                       "-D", f"PYRT_LANES={lanes(cd)}")
+                       "-D", f"PYRT_LANES={lanes(cd)}", "-D", f"PYRT_TYPES={type_mask(packed)}")
             self._program = get_program(cd, "render", self.precision, options)
         start = time.perf_counter()
         packed, scene_args = scene_arguments(self.scene, self.dt, cd)
