@@ -183,6 +183,28 @@ PYRT_FN maskv pyrt_box_hit(__global const real *b, vec3 o, vec3 inv, realv t_lo,
     return pyrt_max(near, t_lo) <= pyrt_min(far, t_hi);
 }
 
+/* The index in a box record (0: lo, 3: hi) of the slab every lane enters first along an axis
+ * whose inverse direction components all have one sign, else −1. */
+PYRT_FN int pyrt_near_slab(realv inv)
+{
+    return !pyrt_any(inv < R(0.0)) ? 0 : (!pyrt_any(!(inv < R(0.0))) ? 3 : -1);
+}
+
+/* pyrt_box_hit for a packet whose lanes all enter slabs nx, ny, nz first (pyrt_near_slab):
+ * the same near and far distances without each axis' min and max. */
+PYRT_FN maskv pyrt_box_hit_ordered(__global const real *b, vec3 o, vec3 inv, realv t_lo,
+                                   realv t_hi, realv *entry, int nx, int ny, int nz)
+{
+    realv ax = (b[nx] - o.x) * inv.x, bx = (b[3 - nx] - o.x) * inv.x;
+    realv ay = (b[1 + ny] - o.y) * inv.y, by = (b[4 - ny] - o.y) * inv.y;
+    realv az = (b[2 + nz] - o.z) * inv.z, bz = (b[5 - nz] - o.z) * inv.z;
+    realv near = pyrt_max(pyrt_max(ax, ay), az);
+    realv far = pyrt_min(pyrt_min(bx, by), bz);
+    far = far * (R(1.0) + R(4.0) * REAL_EPS);
+    *entry = near;
+    return pyrt_max(near, t_lo) <= pyrt_min(far, t_hi);
+}
+
 /* Start loading the faces of the node at n if it is a leaf (its 9·count reals in tri_r):
  * called when some lane meets its box, so that the wait for them overlaps the rest of the
  * walk up to the leaf's visit (+9 % on icospheres of 1.3M and 82k faces). */
@@ -208,6 +230,9 @@ PYRT_FN void pyrt_prefetch_faces(__global const real *tri_r, __global const real
         int pyrt_stack[PYRT_BVH_STACK];                                                     \
         int pyrt_sp = 0;                                                                    \
         realv pyrt_entry;                                                                   \
+        int pyrt_nx = pyrt_near_slab((INV).x), pyrt_ny = pyrt_near_slab((INV).y),           \
+            pyrt_nz = pyrt_near_slab((INV).z);                                              \
+        bool pyrt_ordered = pyrt_nx >= 0 && pyrt_ny >= 0 && pyrt_nz >= 0;                   \
         int pyrt_cur = pyrt_any((ACTIVE) && pyrt_box_hit(pyrt_node(bvh, (ROOT)), (O), (INV),  \
                                                          (T_LO), (T_HI), &pyrt_entry))      \
                            ? (ROOT) : -1;                                                   \
@@ -223,10 +248,20 @@ PYRT_FN void pyrt_prefetch_faces(__global const real *tri_r, __global const real
                 continue;                                                                   \
             }                                                                               \
             realv pyrt_ea, pyrt_eb;                                                         \
-            maskv pyrt_ha = (ACTIVE) && pyrt_box_hit(pyrt_node(bvh, pyrt_a), (O), (INV),    \
-                                                     (T_LO), (T_HI), &pyrt_ea);             \
-            maskv pyrt_hb = (ACTIVE) && pyrt_box_hit(pyrt_node(bvh, pyrt_b), (O), (INV),    \
-                                                     (T_LO), (T_HI), &pyrt_eb);             \
+            maskv pyrt_ha, pyrt_hb;                                                         \
+            if (pyrt_ordered) {                                                             \
+                pyrt_ha = (ACTIVE) && pyrt_box_hit_ordered(pyrt_node(bvh, pyrt_a), (O), (INV), \
+                                                           (T_LO), (T_HI), &pyrt_ea, pyrt_nx, \
+                                                           pyrt_ny, pyrt_nz);               \
+                pyrt_hb = (ACTIVE) && pyrt_box_hit_ordered(pyrt_node(bvh, pyrt_b), (O), (INV), \
+                                                           (T_LO), (T_HI), &pyrt_eb, pyrt_nx, \
+                                                           pyrt_ny, pyrt_nz);               \
+            } else {                                                                        \
+                pyrt_ha = (ACTIVE) && pyrt_box_hit(pyrt_node(bvh, pyrt_a), (O), (INV),      \
+                                                   (T_LO), (T_HI), &pyrt_ea);               \
+                pyrt_hb = (ACTIVE) && pyrt_box_hit(pyrt_node(bvh, pyrt_b), (O), (INV),      \
+                                                   (T_LO), (T_HI), &pyrt_eb);               \
+            }                                                                               \
             bool pyrt_ga = pyrt_any(pyrt_ha), pyrt_gb = pyrt_any(pyrt_hb);                  \
             if (FACES) { /* a constant; the far child first: it waits longest */            \
                 if (pyrt_gb)                                                                \
