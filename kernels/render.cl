@@ -229,7 +229,8 @@ __kernel void render_block(__global const int *obj_i, __global const wide *obj_r
     rgbv through = rgb((realv)R(1.0), (realv)R(1.0), (realv)R(1.0));
     realv weight = (realv)R(1.0);
     int n_shadow = 0, n_reflected = 0;
-    rgbv background = rgb((realv)(real)shading[S_BACKGROUND], (realv)(real)shading[S_BACKGROUND + 1],
+    rgbv background = rgb((realv)(real)shading[S_BACKGROUND],
+                          (realv)(real)shading[S_BACKGROUND + 1],
                           (realv)(real)shading[S_BACKGROUND + 2]);
     for (int level = 1;; level++) {
         /* lanes no longer traced get a zero direction: they miss everything */
@@ -251,7 +252,7 @@ __kernel void render_block(__global const int *obj_i, __global const wide *obj_r
         if (any_hit) {
             vec2 uv;
             n = pyrt_surface(ow, dw, best.p, k_safe, hit ? best.type : (idxv)(-1), best.part,
-                             best.tl, best.bary, obj_i + 1, obj_r, tri_r, &uv);
+                             best.tl, best.bary, obj_i + 1, obj_r, &uv);
             maskv back = v3_dot(n, d) > R(0.0);
             self = pyrt_cannot_meet_again(k_safe, hit && back, obj_i);
             n = v3_select(back, v3_neg(n), n); /* facing the ray */

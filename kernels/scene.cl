@@ -327,7 +327,7 @@ PYRT_FN pyrt_local_ray pyrt_object_ray(wvec3 ow, wvec3 dw, __global const wide *
  * records are gathered, and only the types present in some lane are evaluated. */
 PYRT_FN vec3 pyrt_surface(wvec3 ow, wvec3 dw, vec3 pp, idxv k, idxv type, idxv part, realv tl,
                           vec2 bary, __global const int *obj_flags, __global const wide *obj_r,
-                          __global const real *tri_r, vec2 *uv)
+                          vec2 *uv)
 {
     /* all lanes on one object (always so with one lane): plain loads instead of gathers */
     int k_max = (int)pyrt_reduce_max(k), k_min = (int)pyrt_reduce_min(k);
@@ -439,8 +439,7 @@ PYRT_FN void pyrt_offer(pyrt_best *b, realv t, realv tl, int k, int type, idxv p
  * loop over the faces in order, whatever order the BVH visits them in. The best keeps the
  * face's index in its mesh (tri_face[f]), read once here rather than gathered per lane. */
 PYRT_FN void pyrt_offer_face(pyrt_best *b, realv t, int k, int f, vec2 bary, realv t_min,
-                             pyrt_local_ray lr, __global const int *tri_face,
-                             __global const real *tri_r)
+                             __global const int *tri_face, __global const real *tri_r)
 {
     maskv better = t > t_min && (t < b->t || (t == b->t && (idxv)k < b->k));
     if (!pyrt_any(better || t == b->t))
@@ -462,11 +461,6 @@ PYRT_FN void pyrt_offer_face(pyrt_best *b, realv t, int k, int f, vec2 bary, rea
 #endif
 }
 
-/* Outputs: t (n) real, INFINITY on a miss; geom (n) int, −1; prim (n) int, −1; hit (n) uchar;
- * uv (n, 2) real;
- * normal (n, 3) real, world space, unit, outward (not flipped toward the ray), 0 on a miss;
- * front (n) uchar, 1 where dot(d, normal) < 0. Built with -D PYRT_WITH_SURFACE=0 (cast_rays(
- * surface=False)) only t, geom and prim are written (the others may be 1-element dummies). */
 /* Every face f (global index) of mesh object K in a BVH leaf that some lane of ACTIVE may
  * reach with t in [T_LO, T_HI] (PYRT_BVH_WALK; STOP ends the walk): the block (the variadic
  * rest) runs with the lanes' crossing `pyrt_t` of the local ray LR with face f (NaN: none)
@@ -500,8 +494,7 @@ PYRT_FN void pyrt_closest_object(pyrt_best *best, int k, pyrt_ray r, wvec3 ow, w
     pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags, real_ray);
     if (PYRT_HAS(PYRT_MESH) && type == PYRT_MESH) {
         PYRT_MESH_FACES(lr, k, valid, r.t_min, best->t, false, {
-            pyrt_offer_face(best, pyrt_t, k, f, v2(pyrt_u, pyrt_v), r.t_min, lr, tri_face,
-                            tri_r);
+            pyrt_offer_face(best, pyrt_t, k, f, v2(pyrt_u, pyrt_v), r.t_min, tri_face, tri_r);
         })
         return;
     }
@@ -545,11 +538,10 @@ PYRT_FN void pyrt_closest_object(pyrt_best *best, int k, pyrt_ray r, wvec3 ow, w
     }
 
 /* The closest crossing of each lane's ray r (ow, dw: the same ray in `wide`, more exact than r
- * unless real_ray): what pyrt_closest stores and the renderer (render.cl) shades. */
-/* (An out-parameter, not a returned struct: a returned copy kept the whole record in memory,
- * every update a store, and the every-output closest hit ran 35 % slower.) */
-/* skip: an object left out (the renderer's rays leaving a convex surface, see
- * pyrt_cannot_meet_again), or −1. */
+ * unless real_ray): what pyrt_closest stores and the renderer (render.cl) shades. skip: an
+ * object left out (the renderer's rays leaving a convex surface, pyrt_cannot_meet_again), or
+ * −1. An out-parameter, not a returned struct: a returned copy kept the whole record in
+ * memory, every update a store, and the every-output closest hit ran 35 % slower. */
 PYRT_FN void pyrt_find_closest(pyrt_best *best, pyrt_ray r, wvec3 ow, wvec3 dw, bool real_ray,
                                __global const int *obj_i, __global const wide *obj_r,
                                const int n_obj, __global const real *tri_r,
@@ -571,6 +563,11 @@ PYRT_FN void pyrt_find_closest(pyrt_best *best, pyrt_ray r, wvec3 ow, wvec3 dw, 
 }
 
 /* The closest hit of work-item w's lanes and its outputs (scene_closest_hit). */
+/* Outputs: t (n) real, INFINITY on a miss; geom (n) int, −1; prim (n) int, −1; hit (n) uchar;
+ * uv (n, 2) real;
+ * normal (n, 3) real, world space, unit, outward (not flipped toward the ray), 0 on a miss;
+ * front (n) uchar, 1 where dot(d, normal) < 0. Built with -D PYRT_WITH_SURFACE=0 (cast_rays(
+ * surface=False)) only t, geom and prim are written (the others may be 1-element dummies). */
 PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, bool real_ray,
                           __global const int *obj_i,
                           __global const wide *obj_r, const int n_obj,
@@ -608,7 +605,7 @@ PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, bool real_ra
 #if PYRT_WITH_SURFACE
     vec2 uv;
     vec3 n = pyrt_surface(ow, dw, best.p, k_safe, hit ? best.type : (idxv)(-1), best.part, best.tl,
-                          best.bary, obj_i + 1, obj_r, tri_r, &uv);
+                          best.bary, obj_i + 1, obj_r, &uv);
     realv zero = (realv)R(0.0);
     realv u = hit ? uv.u : zero, v = hit ? uv.v : zero;
     n = v3_select(hit, n, v3_zero());
@@ -757,7 +754,7 @@ __kernel void scene_list(PYRT_SCENE_ARGS, __global const long *offsets, __global
                 if (pyrt_t_in_window(pyrt_t, r.t_min, r.t_max)) {
                     vec3 n = pyrt_surface(ow, dw, triangle_face_normal(tri_r + (size_t)f * 9),
                                           k, PYRT_MESH, f, pyrt_t,
-                                          v2(pyrt_u, pyrt_v), obj_i + 1, obj_r, tri_r, &uv);
+                                          v2(pyrt_u, pyrt_v), obj_i + 1, obj_r, &uv);
                     pyrt_list_put(first + count++, pyrt_t, k, tri_face[f], n, t_out, geom_out,
                                   prim_out, normal_out);
                 }
@@ -772,7 +769,7 @@ __kernel void scene_list(PYRT_SCENE_ARGS, __global const long *offsets, __global
             real t = pyrt_world_t(lr, tl);
             if (pyrt_t_in_window(t, r.t_min, r.t_max)) {
                 vec3 n = pyrt_surface(ow, dw, v3_madd(lr.o, tl, lr.d), k, type, part, tl, none,
-                                      obj_i + 1, obj_r, tri_r, &uv);
+                                      obj_i + 1, obj_r, &uv);
                 pyrt_list_put(first + count++, t, k, part, n, t_out, geom_out, prim_out,
                               normal_out);
             }

@@ -7,8 +7,8 @@
  * edge is computed from the same two vertices in both triangles, so its edge function has
  * exactly opposite signs there: rays through shared edges and vertices of a closed mesh never
  * slip through. In the float32 build an edge function that rounds to 0 is taken again in
- * double where the device has fp64 (the paper's fallback). ERRATA 5.2.7: t = ((A − O)·n)/(n·D) in the notes'
- * terms; here t = (U·Az + V·Bz + W·Cz) / (U + V + W).
+ * double where the device has fp64 (the paper's fallback). ERRATA 5.2.7: t = ((A − O)·n)/(n·D)
+ * in the notes' terms; here t = (U·Az + V·Bz + W·Cz) / (U + V + W).
  * Orientation (used everywhere): the geometric normal is (B − A) × (C − A), the ordinary cross
  * product, as trimesh's face normals. POV-Ray's is the opposite; its shading flips it toward
  * the ray anyway.
@@ -168,8 +168,16 @@ PYRT_FN vec3 pyrt_slab_inverse(vec3 d)
     return v3(x, y, z);
 }
 
-/* Lanes whose ray o + t·d meets box b with t_lo ≤ t ≤ t_hi; *entry = the entry t. The far
- * distance is widened by 1 + 4·eps (Ize 2013: the slab distances' rounding). */
+/* Lanes whose slab interval [near, far] meets [t_lo, t_hi]; *entry = near. The far distance
+ * is widened by 1 + 4·eps (Ize 2013: the slab distances' rounding). */
+PYRT_FN maskv pyrt_slabs_meet(realv near, realv far, realv t_lo, realv t_hi, realv *entry)
+{
+    far = far * (R(1.0) + R(4.0) * REAL_EPS);
+    *entry = near;
+    return pyrt_max(near, t_lo) <= pyrt_min(far, t_hi);
+}
+
+/* Lanes whose ray o + t·d meets box b with t_lo ≤ t ≤ t_hi; *entry = the entry t. */
 PYRT_FN maskv pyrt_box_hit(__global const real *b, vec3 o, vec3 inv, realv t_lo, realv t_hi,
                           realv *entry)
 {
@@ -178,9 +186,7 @@ PYRT_FN maskv pyrt_box_hit(__global const real *b, vec3 o, vec3 inv, realv t_lo,
     realv az = (b[2] - o.z) * inv.z, bz = (b[5] - o.z) * inv.z;
     realv near = pyrt_max(pyrt_max(pyrt_min(ax, bx), pyrt_min(ay, by)), pyrt_min(az, bz));
     realv far = pyrt_min(pyrt_min(pyrt_max(ax, bx), pyrt_max(ay, by)), pyrt_max(az, bz));
-    far = far * (R(1.0) + R(4.0) * REAL_EPS);
-    *entry = near;
-    return pyrt_max(near, t_lo) <= pyrt_min(far, t_hi);
+    return pyrt_slabs_meet(near, far, t_lo, t_hi, entry);
 }
 
 /* The index in a box record (0: lo, 3: hi) of the slab every lane enters first along an axis
@@ -198,11 +204,8 @@ PYRT_FN maskv pyrt_box_hit_ordered(__global const real *b, vec3 o, vec3 inv, rea
     realv ax = (b[nx] - o.x) * inv.x, bx = (b[3 - nx] - o.x) * inv.x;
     realv ay = (b[1 + ny] - o.y) * inv.y, by = (b[4 - ny] - o.y) * inv.y;
     realv az = (b[2 + nz] - o.z) * inv.z, bz = (b[5 - nz] - o.z) * inv.z;
-    realv near = pyrt_max(pyrt_max(ax, ay), az);
-    realv far = pyrt_min(pyrt_min(bx, by), bz);
-    far = far * (R(1.0) + R(4.0) * REAL_EPS);
-    *entry = near;
-    return pyrt_max(near, t_lo) <= pyrt_min(far, t_hi);
+    return pyrt_slabs_meet(pyrt_max(pyrt_max(ax, ay), az), pyrt_min(pyrt_min(bx, by), bz), t_lo,
+                           t_hi, entry);
 }
 
 /* Start loading the faces of the node at n if it is a leaf (its 9·count reals in tri_r):
