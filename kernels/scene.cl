@@ -91,16 +91,16 @@
     (pyrt_lane_ray((w), (l), tile_w) < n_rays ? pyrt_lane_ray((w), (l), tile_w) : n_rays - 1)
 
 /* The ray of lane l of work-item w: w·LANES + l, or with tile_w > 0 (an image-shaped batch,
- * rows of tile_w rays, a multiple of 4 rows; 16 lanes) the 4x4 tile w in row-major tile order:
- * a packet of neighbouring pixels has a smaller footprint than a row of 16, so a BVH walk
- * shared by its lanes visits fewer nodes. */
+ * rows of tile_w rays, a multiple of PYRT_TILE_ROWS rows; 8 or 16 lanes) the 4-column tile w
+ * in row-major tile order: a packet of neighbouring pixels has a smaller footprint than a row
+ * of them, so a BVH walk shared by its lanes visits fewer nodes. */
 PYRT_FN size_t pyrt_lane_ray(size_t w, uint l, uint tile_w)
 {
-#if PYRT_LANES == 16
+#if PYRT_BLOCKS
     if (tile_w != 0) {
         size_t tiles = tile_w / 4;
         size_t tr = w / tiles, tc = w % tiles;
-        return (tr * 4 + l / 4) * tile_w + tc * 4 + (l % 4);
+        return (tr * PYRT_TILE_ROWS + l / 4) * tile_w + tc * 4 + (l % 4);
     }
 #endif
     return w * PYRT_LANES + l;
@@ -115,7 +115,7 @@ PYRT_FN bool pyrt_whole_work_item(size_t w, uint tile_w, ulong n_rays)
 /* pyrt_lane_ray(w, l, tile_w) − pyrt_lane_ray(w, 0, tile_w) */
 PYRT_FN size_t pyrt_lane_offset(uint l, uint tile_w)
 {
-#if PYRT_LANES == 16
+#if PYRT_BLOCKS
     if (tile_w != 0)
         return (size_t)(l / 4) * tile_w + (l % 4);
 #endif
@@ -200,8 +200,8 @@ PYRT_FN pyrt_ray pyrt_load_rays(size_t w, ulong n_rays, uint tile_w, __global co
 #define PYRT_AT(v) (v)
 #else
 #if PYRT_BLOCKS
-/* BLOCK runs with i0, the first lane's ray, and pyrt_row: 0 (16 consecutive rays) or tile_w
- * (a 4x4 tile), for the *_rows stores of common/lanes.h */
+/* BLOCK runs with i0, the first lane's ray, and pyrt_row: 0 (consecutive rays) or tile_w
+ * (a tile), for the *_rows stores of common/lanes.h */
 #define PYRT_TRY_BLOCK(w, BLOCK)                                                            \
     if (pyrt_whole_work_item((w), tile_w, n_rays)) {                                        \
         size_t i0 = pyrt_lane_ray((w), 0, tile_w);                                          \

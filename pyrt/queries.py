@@ -23,22 +23,33 @@ DEFAULT_CHUNK = 1 << 22
 
 
 def lanes(cd: ComputeDevice) -> int:
-    """Rays per work-item (kernels/common/real.h): a SIMD register's worth of float32 on PoCL's
-    CPU driver, whose vectoriser cannot otherwise spread this code over SIMD lanes; one on
-    GPUs. float64 uses as many lanes as float32 (two registers per value): measured here,
-    16 double lanes ran 25-30 % faster than 8 (sphere and torus)."""
+    """Rays per work-item (kernels/common/real.h): two SIMD registers' worth of float32 on
+    PoCL's CPU driver, at most 16, whose vectoriser cannot otherwise spread this code over SIMD
+    lanes; one on GPUs. Two registers per value give the core independent work to overlap the
+    latency of long dependency chains (the torus quartic, BVH walks): measured with AVX2 (8
+    floats a register), 16 lanes against 8 ran the torus +15-22 %, icosphere meshes +3-11 %
+    and the renderer +4-10 %, simple primitives within ±7 %; with AVX-512 16 lanes (one
+    register) ran 25-30 % faster than 8. float64 uses as many lanes as float32."""
     if not (cd.is_cpu and POCL_PLATFORM_NAME in cd.device.platform.name):
         return 1
     width = cd.device.preferred_vector_width_float
-    return width if width in (2, 4, 8, 16) else 1
+    return min(16, 2 * width) if width in (2, 4, 8, 16) else 1
+
+
+def tile_rows(n_lanes: int) -> int:
+    """Rows of a tile packet (kernels/common/lanes.h, PYRT_TILE_ROWS): tiles are 4 pixels wide
+    and 4 (16 lanes) or 2 (8 lanes) tall; 0 where the kernels have no tiles."""
+    return n_lanes // 4 if n_lanes in (8, 16) else 0
 
 
 def _tile_width(shape: tuple, n_lanes: int, packed: PackedScene) -> int:
-    """The row length for 4x4-tile packets (kernels/scene.cl, pyrt_lane_ray), or 0: for an
-    image-shaped batch (leading shape (..., H, W), H and W multiples of 4) on 16 lanes, when
-    the scene walks a BVH (a mesh or a top level), where neighbouring pixels in one packet
-    visit fewer nodes than a row of 16 (measured +35-58 % on icospheres)."""
-    if n_lanes != 16 or len(shape) < 2 or shape[-1] % 4 or shape[-2] % 4:
+    """The row length for tile packets (kernels/scene.cl, pyrt_lane_ray), or 0: for an
+    image-shaped batch (leading shape (..., H, W), W a multiple of 4 and H of the tile's rows)
+    on 8 or 16 lanes, when the scene walks a BVH (a mesh or a top level), where neighbouring
+    pixels in one packet visit fewer nodes than a row of them (measured +35-58 % on
+    icospheres with 4x4 tiles)."""
+    rows = tile_rows(n_lanes)
+    if not rows or len(shape) < 2 or shape[-1] % 4 or shape[-2] % rows:
         return 0
     return int(shape[-1]) if _has_bvh(packed) and shape[-1] < 2**31 else 0
 

@@ -35,7 +35,7 @@ from .device import DeviceLike, get_device
 from .imageio import AOV_NAMES
 from .precision import resolve_dtype
 from .programs import get_program
-from .queries import LOCAL_SIZE, lanes, scene_arguments, type_mask
+from .queries import LOCAL_SIZE, lanes, scene_arguments, tile_rows, type_mask
 from .scenefile import Finish, SceneDescription
 
 BLOCK_PIXELS = 1 << 20    # pixels per launch: progress granularity, bounded memory (each launch
@@ -216,11 +216,12 @@ class Renderer:
                  buffers.input_buffer(cd, self.light_par), np.int32(len(self.lights)),
                  buffers.input_buffer(cd, self.shading),
                  np.int32(self.desc.render.max_trace_level)]
-        # blocks of whole rows, a multiple of 4 of them, so that packets can be 4x4 tiles
+        # blocks of whole rows, a multiple of 4 of them, so that packets can be tiles
         rows = max(4, BLOCK_PIXELS // w // 4 * 4)
+        tall = tile_rows(lanes(cd))
         for row in range(0, h, rows):
             first, count = row * w, min(rows, h - row) * w
-            tile_w = w if lanes(cd) == 16 and w % 4 == 0 and count % (4 * w) == 0 else 0
+            tile_w = w if tall and w % 4 == 0 and count % (tall * w) == 0 else 0
             self._block(scene_args, tile_w, setup, first, count, shade, out)
             if progress is not None:
                 progress(first + count, n)

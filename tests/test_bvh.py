@@ -270,11 +270,15 @@ def test_a_change_rebuilds_only_what_changed(monkeypatch):
     np.testing.assert_array_equal(h.geometry_ids, [0, 1])
 
 
-def test_image_shaped_batches_give_the_same_results_in_tiles(dtype, rng):
-    """An (H, W) batch with H, W multiples of 4 runs its packets as 4x4 tiles when the scene
-    walks a BVH (queries._tile_width); every ray's answer must equal the flat batch's."""
+@pytest.mark.parametrize("n_lanes", [8, 16], ids=["4x2-tiles", "4x4-tiles"])
+def test_image_shaped_batches_give_the_same_results_in_tiles(dtype, rng, n_lanes, monkeypatch):
+    """An (H, W) batch with W a multiple of 4 and H of the tile's rows runs its packets as
+    tiles when the scene walks a BVH (queries._tile_width): 4x4 on 16 lanes, 4x2 on 8 (the
+    lane count a device gets depends on its SIMD width: both are run here); every ray's answer
+    must equal the flat batch's."""
     from pyrt import queries
 
+    monkeypatch.setattr(queries, "lanes", lambda cd: n_lanes)
     v, f = icosphere(3)
     scene = pyrt.Scene()
     scene.add_mesh(v, f)

@@ -12,6 +12,19 @@ from pyrt import reference as ref
 from scenes_for_tests import KINDS, TRANSFORM, octahedron, random_rays, single
 
 
+def plane_condition(o, d, transform):
+    """The relative condition number of t for single("plane")'s plane through `transform`:
+    1/cos of the ray's angle to the plane plus the cancellation of offset − n·o."""
+    a, b = transform[:3, :3], transform[:3, 3]
+    n_obj = np.array([0.3, 1.0, -0.2]) / np.linalg.norm([0.3, 1.0, -0.2])
+    n = np.linalg.solve(a.T, n_obj)  # world points p: n·p = 0.25 + n_obj·a⁻¹b
+    offset = 0.25 + n @ b
+    o, d = o.astype(float), d.astype(float)
+    along = o @ n
+    return (np.linalg.norm(d, axis=1) * np.linalg.norm(n) / np.abs(d @ n)
+            + (np.abs(along) + abs(offset)) / np.abs(offset - along))
+
+
 @pytest.mark.parametrize("transformed", [False, True], ids=["plain", "transformed"])
 @pytest.mark.parametrize("kind", KINDS)
 def test_random_rays_match_reference(kind, transformed, dtype, cd):
@@ -29,6 +42,15 @@ def test_random_rays_match_reference(kind, transformed, dtype, cd):
     assert both.sum() > 100
     err = np.abs(hits.t_hit[both] - t_ref[both]) / t_ref[both]
     bound = 1e-6 if dtype == np.float32 else 1e-14
+    if kind == "plane":
+        # t = (offset − n·o)/(n·d) is as ill-conditioned as the ray is near-parallel or its
+        # origin near the plane: both float64 answers (the reference's too) then carry
+        # κ·eps of error, whatever the summation order of the host's numpy (it moved the
+        # 99.9th percentile from below 1e-14 to 7e-14 between an AVX-512 and an AVX2 host)
+        kappa = plane_condition(o[both], d[both], TRANSFORM if transformed else np.eye(4))
+        eps = np.finfo(dtype).eps
+        assert np.all(err <= bound + 8 * eps * kappa), np.max(err / kappa)
+        err = err[kappa <= 30]
     assert np.quantile(err, 0.999) <= bound, np.quantile(err, [0.5, 0.999, 1])
     n_got = hits.primitive_normals[both].astype(float)
     angle = np.arctan2(np.linalg.norm(np.cross(n_got, n_ref[both]), axis=1),

@@ -198,7 +198,13 @@ def test_float32_rays_leaving_a_surface_never_meet_it_again():
     assert differ.sum() == 0, np.argwhere(differ)[:10]
 
 
-def test_showcase_geometry_ids_match_cast_rays():
+@pytest.mark.parametrize("n_lanes", [8, 16], ids=["4x2-tiles", "4x4-tiles"])
+def test_showcase_geometry_ids_match_cast_rays(n_lanes, monkeypatch):
+    """Every pixel's ids equal a flat cast_rays batch's, with the image's packets as tiles of
+    either shape (the lane count a device gets depends on its SIMD width: both run here)."""
+    import pyrt.renderer as pr
+
+    monkeypatch.setattr(pr, "lanes", lambda cd: n_lanes)
     desc = load_scene(SHOWCASE)
     w, h = 96, 72
     result = render(desc, w, h)

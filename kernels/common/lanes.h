@@ -87,25 +87,36 @@ PYRT_FN void pyrt_store_uchar_block(idxv v, __global uchar *p)
     *(__global ucharvu *)p = __builtin_convertvector(v, ucharv);
 }
 
-/* The same for a 4x4 tile of an image-shaped batch (16 lanes; scene.cl's pyrt_lane_ray): lane
- * 4r + c is pixel (r, c) of the tile, rows `row` rays apart; row = 0: the 16 consecutive rays
- * of the functions above. A tile row is 4 consecutive rays: one short vector each. */
-#if PYRT_LANES == 16
+/* The same for a tile of an image-shaped batch (scene.cl's pyrt_lane_ray): 4 columns by
+ * PYRT_TILE_ROWS rows (4x4 on 16 lanes, 4x2 on 8), lane 4r + c is pixel (r, c) of the tile, rows
+ * `row` rays apart; row = 0: the consecutive rays of the functions above. A tile row is 4
+ * consecutive rays: one short vector each. */
+#define PYRT_TILE_ROWS (PYRT_LANES / 4)
 typedef PYRT_REAL_T real4u __attribute__((ext_vector_type(4), aligned(sizeof(PYRT_REAL_T))));
 typedef PYRT_REAL_T real8u __attribute__((ext_vector_type(8), aligned(sizeof(PYRT_REAL_T))));
 typedef PYRT_REAL_T real4l __attribute__((ext_vector_type(4)));
 typedef PYRT_REAL_T real8l __attribute__((ext_vector_type(8)));
+typedef PYRT_REAL_T real16l __attribute__((ext_vector_type(16)));
 typedef int int4u __attribute__((ext_vector_type(4), aligned(4)));
 typedef uchar uchar4u __attribute__((ext_vector_type(4), aligned(1)));
+#define PYRT_L PYRT_LANES
 #define PYRT_ROW(v, r) __builtin_shufflevector((v), (v), 4 * (r), 4 * (r) + 1, 4 * (r) + 2, \
                                                4 * (r) + 3)
-/* x y z of the tile's row r out of xy (x then y, 32 lanes) and zz (z twice): 12 reals */
-#define PYRT_ROW3_A(xy, zz, r) __builtin_shufflevector((xy), (zz), 4 * (r), 16 + 4 * (r), \
-    32 + 4 * (r), 4 * (r) + 1, 17 + 4 * (r), 33 + 4 * (r), 4 * (r) + 2, 18 + 4 * (r))
-#define PYRT_ROW3_B(xy, zz, r) __builtin_shufflevector((xy), (zz), 34 + 4 * (r), 4 * (r) + 3, \
-    19 + 4 * (r), 35 + 4 * (r))
-#define PYRT_ROW2(uv, r) __builtin_shufflevector((uv), (uv), 4 * (r), 16 + 4 * (r), \
-    4 * (r) + 1, 17 + 4 * (r), 4 * (r) + 2, 18 + 4 * (r), 4 * (r) + 3, 19 + 4 * (r))
+/* x y z of the tile's row r out of xy (x then y, 2L lanes) and zz (z twice): 12 reals */
+#define PYRT_ROW3_A(xy, zz, r) __builtin_shufflevector((xy), (zz), 4 * (r), PYRT_L + 4 * (r), \
+    2 * PYRT_L + 4 * (r), 4 * (r) + 1, PYRT_L + 1 + 4 * (r), 2 * PYRT_L + 1 + 4 * (r),        \
+    4 * (r) + 2, PYRT_L + 2 + 4 * (r))
+#define PYRT_ROW3_B(xy, zz, r) __builtin_shufflevector((xy), (zz), 2 * PYRT_L + 2 + 4 * (r),  \
+    4 * (r) + 3, PYRT_L + 3 + 4 * (r), 2 * PYRT_L + 3 + 4 * (r))
+#define PYRT_ROW2(uv, r) __builtin_shufflevector((uv), (uv), 4 * (r), PYRT_L + 4 * (r),       \
+    4 * (r) + 1, PYRT_L + 1 + 4 * (r), 4 * (r) + 2, PYRT_L + 2 + 4 * (r), 4 * (r) + 3,      \
+    PYRT_L + 3 + 4 * (r))
+/* PUT(r) for each tile row (shuffle indices must be constants: no loop) */
+#if PYRT_TILE_ROWS == 4
+#define PYRT_EACH_ROW(PUT) PUT(0) PUT(1) PUT(2) PUT(3)
+#else
+#define PYRT_EACH_ROW(PUT) PUT(0) PUT(1)
+#endif
 
 PYRT_FN void pyrt_store_rows(realv v, __global real *p, size_t row)
 {
@@ -113,10 +124,9 @@ PYRT_FN void pyrt_store_rows(realv v, __global real *p, size_t row)
         pyrt_store_block(v, p);
         return;
     }
-    *(__global real4u *)p = PYRT_ROW(v, 0);
-    *(__global real4u *)(p + row) = PYRT_ROW(v, 1);
-    *(__global real4u *)(p + 2 * row) = PYRT_ROW(v, 2);
-    *(__global real4u *)(p + 3 * row) = PYRT_ROW(v, 3);
+#define PYRT_PUT(r) *(__global real4u *)(p + (r) * row) = PYRT_ROW(v, r);
+    PYRT_EACH_ROW(PYRT_PUT)
+#undef PYRT_PUT
 }
 
 PYRT_FN void pyrt_store_int_rows(idxv v, __global int *p, size_t row)
@@ -126,10 +136,9 @@ PYRT_FN void pyrt_store_int_rows(idxv v, __global int *p, size_t row)
         return;
     }
     intv i = __builtin_convertvector(v, intv);
-    *(__global int4u *)p = PYRT_ROW(i, 0);
-    *(__global int4u *)(p + row) = PYRT_ROW(i, 1);
-    *(__global int4u *)(p + 2 * row) = PYRT_ROW(i, 2);
-    *(__global int4u *)(p + 3 * row) = PYRT_ROW(i, 3);
+#define PYRT_PUT(r) *(__global int4u *)(p + (r) * row) = PYRT_ROW(i, r);
+    PYRT_EACH_ROW(PYRT_PUT)
+#undef PYRT_PUT
 }
 
 PYRT_FN void pyrt_store_uchar_rows(idxv v, __global uchar *p, size_t row)
@@ -139,10 +148,9 @@ PYRT_FN void pyrt_store_uchar_rows(idxv v, __global uchar *p, size_t row)
         return;
     }
     ucharv c = __builtin_convertvector(v, ucharv);
-    *(__global uchar4u *)p = PYRT_ROW(c, 0);
-    *(__global uchar4u *)(p + row) = PYRT_ROW(c, 1);
-    *(__global uchar4u *)(p + 2 * row) = PYRT_ROW(c, 2);
-    *(__global uchar4u *)(p + 3 * row) = PYRT_ROW(c, 3);
+#define PYRT_PUT(r) *(__global uchar4u *)(p + (r) * row) = PYRT_ROW(c, r);
+    PYRT_EACH_ROW(PYRT_PUT)
+#undef PYRT_PUT
 }
 
 PYRT_FN void pyrt_store2_rows(realv u, realv v, __global real *p, size_t row)
@@ -152,10 +160,9 @@ PYRT_FN void pyrt_store2_rows(realv u, realv v, __global real *p, size_t row)
         return;
     }
     realv2l uv = __builtin_shufflevector(u, v, PYRT_SEQ2L);
-    *(__global real8u *)p = PYRT_ROW2(uv, 0);
-    *(__global real8u *)(p + 2 * row) = PYRT_ROW2(uv, 1);
-    *(__global real8u *)(p + 4 * row) = PYRT_ROW2(uv, 2);
-    *(__global real8u *)(p + 6 * row) = PYRT_ROW2(uv, 3);
+#define PYRT_PUT(r) *(__global real8u *)(p + 2 * (r) * row) = PYRT_ROW2(uv, r);
+    PYRT_EACH_ROW(PYRT_PUT)
+#undef PYRT_PUT
 }
 
 PYRT_FN void pyrt_store3_rows(vec3 v, __global real *p, size_t row)
@@ -166,14 +173,11 @@ PYRT_FN void pyrt_store3_rows(vec3 v, __global real *p, size_t row)
     }
     realv2l xy = __builtin_shufflevector(v.x, v.y, PYRT_SEQ2L);
     realv2l zz = __builtin_shufflevector(v.z, v.z, PYRT_DUPL);
-#define PYRT_PUT_ROW3(r)                                                                    \
+#define PYRT_PUT(r)                                                                         \
     *(__global real8u *)(p + 3 * (r) * row) = PYRT_ROW3_A(xy, zz, r);                       \
     *(__global real4u *)(p + 3 * (r) * row + 8) = PYRT_ROW3_B(xy, zz, r);
-    PYRT_PUT_ROW3(0)
-    PYRT_PUT_ROW3(1)
-    PYRT_PUT_ROW3(2)
-    PYRT_PUT_ROW3(3)
-#undef PYRT_PUT_ROW3
+    PYRT_EACH_ROW(PYRT_PUT)
+#undef PYRT_PUT
 }
 
 /* Rows of (x, y, z) reals: tile row r is 12 reals at p + 3·r·row. */
@@ -181,23 +185,26 @@ PYRT_FN vec3 pyrt_load3_rows(__global const real *p, size_t row)
 {
     if (row == 0)
         return pyrt_load3_block(p);
-    real4l x4[4], y4[4], z4[4];
-    for (int r = 0; r < 4; r++) {
+    real4l x4[PYRT_TILE_ROWS], y4[PYRT_TILE_ROWS], z4[PYRT_TILE_ROWS];
+    for (int r = 0; r < PYRT_TILE_ROWS; r++) {
         real8l a = *(__global const real8u *)(p + 3 * r * row);
         real4l b = *(__global const real4u *)(p + 3 * r * row + 8);
         real8l bb = __builtin_shufflevector(b, b, 0, 1, 2, 3, 0, 1, 2, 3);
-        realv c = __builtin_shufflevector(a, bb, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13,
-                                          14, 15);
+        real16l c = __builtin_shufflevector(a, bb, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12,
+                                            13, 14, 15);
         x4[r] = __builtin_shufflevector(c, c, 0, 3, 6, 9);
         y4[r] = __builtin_shufflevector(c, c, 1, 4, 7, 10);
         z4[r] = __builtin_shufflevector(c, c, 2, 5, 8, 11);
     }
-#define PYRT_JOIN4(q)                                                                       \
-    __builtin_shufflevector(__builtin_shufflevector(q[0], q[1], 0, 1, 2, 3, 4, 5, 6, 7),    \
-                            __builtin_shufflevector(q[2], q[3], 0, 1, 2, 3, 4, 5, 6, 7),    \
-                            0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15)
-    vec3 v = v3(PYRT_JOIN4(x4), PYRT_JOIN4(y4), PYRT_JOIN4(z4));
-#undef PYRT_JOIN4
+#define PYRT_JOIN2(a, b) __builtin_shufflevector((a), (b), 0, 1, 2, 3, 4, 5, 6, 7)
+#if PYRT_TILE_ROWS == 4
+#define PYRT_JOIN(q)                                                                        \
+    __builtin_shufflevector(PYRT_JOIN2(q[0], q[1]), PYRT_JOIN2(q[2], q[3]), 0, 1, 2, 3, 4,  \
+                            5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15)
+#else
+#define PYRT_JOIN(q) PYRT_JOIN2(q[0], q[1])
+#endif
+    vec3 v = v3(PYRT_JOIN(x4), PYRT_JOIN(y4), PYRT_JOIN(z4));
     return v;
 }
 
@@ -205,22 +212,13 @@ PYRT_FN realv pyrt_load_rows_1(__global const real *p, size_t row)
 {
     if (row == 0)
         return pyrt_load_block(p);
-    real4l r0 = *(__global const real4u *)p, r1 = *(__global const real4u *)(p + row),
-           r2 = *(__global const real4u *)(p + 2 * row),
-           r3 = *(__global const real4u *)(p + 3 * row);
-    return __builtin_shufflevector(__builtin_shufflevector(r0, r1, 0, 1, 2, 3, 4, 5, 6, 7),
-                                   __builtin_shufflevector(r2, r3, 0, 1, 2, 3, 4, 5, 6, 7), 0,
-                                   1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    real4l q[PYRT_TILE_ROWS];
+    for (int r = 0; r < PYRT_TILE_ROWS; r++)
+        q[r] = *(__global const real4u *)(p + r * row);
+    return PYRT_JOIN(q);
 }
-#else
-#define pyrt_store_rows(v, p, row) pyrt_store_block((v), (p))
-#define pyrt_store_int_rows(v, p, row) pyrt_store_int_block((v), (p))
-#define pyrt_store_uchar_rows(v, p, row) pyrt_store_uchar_block((v), (p))
-#define pyrt_store2_rows(u, v, p, row) pyrt_store2_block((u), (v), (p))
-#define pyrt_store3_rows(v, p, row) pyrt_store3_block((v), (p))
-#define pyrt_load3_rows(p, row) pyrt_load3_block((p))
-#define pyrt_load_rows_1(p, row) pyrt_load_block((p))
-#endif
+#undef PYRT_JOIN
+#undef PYRT_JOIN2
 #else
 #define PYRT_BLOCKS 0
 #endif

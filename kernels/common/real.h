@@ -23,6 +23,11 @@
 /* PoCL compiles with `inline` defined away; static keeps helpers private to the program. */
 #if defined(__clang__)
 #define PYRT_FN static inline __attribute__((always_inline))
+/* Without AVX-512, clang warns that a vector wider than the SIMD registers changes the ABI of
+ * the function it is passed to: harmless here (every helper is inlined, nothing leaves the
+ * program), but PoCL turns the warnings into build logs that PyOpenCL reports as
+ * CompilerWarning; `-Wno-psabi` is not a build option that PoCL accepts. */
+#pragma clang diagnostic ignored "-Wpsabi"
 #else
 #define PYRT_FN static inline
 #endif
