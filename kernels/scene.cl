@@ -480,6 +480,35 @@ PYRT_FN void pyrt_offer_face(pyrt_best *b, realv t, int k, int f, vec2 bary, rea
         })                                                                                  \
     }
 
+/* Torus k's crossings offered to the closest-hit search nearest first, each root polished only
+ * where it may still come before the lane's best (torus_polish moves a root by at most
+ * torus_polish_reach): the same hit as offering all four polished roots, for the cost of
+ * about one polish instead of four. */
+PYRT_FN void pyrt_closest_torus(pyrt_best *best, int k, pyrt_ray r, pyrt_local_ray lr,
+                                __global const wide *prm, maskv valid)
+{
+    torus_frame tf;
+    realv x[4];
+    if (!torus_roots(lr, prm, &tf, &x[0], &x[1], &x[2], &x[3]))
+        return;
+    torus_sort4(&x[0], &x[1], &x[2], &x[3]);
+    real slack = torus_polish_reach(&tf);
+    vec2 none = v2((realv)R(0.0), (realv)R(0.0));
+    maskv open = valid && tf.reach;
+    for (int i = 0; i < 4; i++) {
+        /* later roots are larger: a lane whose root i cannot beat its best is done */
+        open = open && pyrt_world_t(lr, torus_local_t(&tf, x[i] - slack)) < best->t;
+        maskv wanted = open && pyrt_world_t(lr, torus_local_t(&tf, x[i] + slack)) > r.t_min;
+        if (!pyrt_any(open))
+            return;
+        if (!pyrt_any(wanted))
+            continue;
+        realv tl = torus_local_t(&tf, torus_polish(tf.oe, tf.d, tf.ra, tf.rt, x[i]));
+        tl = wanted ? tl : (realv)NAN;
+        pyrt_offer(best, pyrt_world_t(lr, tl), tl, k, PYRT_TORUS, (idxv)0, none, r.t_min, lr);
+    }
+}
+
 /* Object k's crossings offered to the closest-hit search. */
 PYRT_FN void pyrt_closest_object(pyrt_best *best, int k, pyrt_ray r, wvec3 ow, wvec3 dw,
                                  bool real_ray, maskv valid, pyrt_bound_ray bound,
@@ -496,6 +525,10 @@ PYRT_FN void pyrt_closest_object(pyrt_best *best, int k, pyrt_ray r, wvec3 ow, w
         PYRT_MESH_FACES(lr, k, valid, r.t_min, best->t, false, {
             pyrt_offer_face(best, pyrt_t, k, f, v2(pyrt_u, pyrt_v), r.t_min, tri_face, tri_r);
         })
+        return;
+    }
+    if (PYRT_HAS(PYRT_TORUS) && type == PYRT_TORUS) {
+        pyrt_closest_torus(best, k, r, lr, rec + PYRT_PRM, valid);
         return;
     }
     vec2 none = v2((realv)R(0.0), (realv)R(0.0));

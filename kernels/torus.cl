@@ -197,27 +197,44 @@ PYRT_FN maskv torus_may_meet_tube(vec3 oe, vec3 d, realv chord, real ra, real rt
     return !(off_slab || rho2 < hole * hole);
 }
 
-PYRT_FN void torus_crossings(pyrt_local_ray lr, __global const wide *prm, int flags,
-                             pyrt_crossings *out)
+/* The ray in the frame torus_roots solves in: from the bounding sphere's entry oe (scaled by
+ * 1/S, unit direction d), with the local t of a root x at (te + x)·inv_len. */
+typedef struct {
+    vec3 oe, d;
+    real ra, rt;
+    realv te, inv_len;
+    maskv reach; /* lanes that meet the bounding sphere */
+} torus_frame;
+
+/* The quartic's four roots x along tf->d from tf->oe, unpolished, NaN where not real (steps
+ * 1-8 above); false when no lane can meet the tube (nothing is written to the roots). */
+PYRT_FN bool torus_roots(pyrt_local_ray lr, __global const wide *prm, torus_frame *tf,
+                         realv *x0, realv *x1, realv *x2, realv *x3)
 {
     real inv_s = (real)prm[3];
     real ra = (real)prm[0] * inv_s, rt = (real)prm[1] * inv_s, rb = ra + rt;
     vec3 o = v3_scale(lr.o, inv_s);
     realv inv_dlen = R(1.0) / v3_length(lr.d);
     vec3 d = v3_scale(lr.d, inv_dlen);
-    realv inv_len = inv_dlen * (real)prm[2]; /* t_local = x / (|d|/S), S a power of two */
     /* entry of the bounding sphere */
     realv b = v3_dot(o, d);
     vec3 f = v3_madd(o, -b, d);
     realv hh = rb * rb - v3_dot(f, f);
     maskv reach = hh > R(0.0);
     if (!pyrt_any(reach))
-        return; /* every lane misses the bounding sphere */
+        return false; /* every lane misses the bounding sphere */
     realv root_hh = pyrt_sqrt(pyrt_max(hh, (realv)R(0.0)));
     realv te = -b - root_hh;
     vec3 oe = v3_madd(o, te, d);
     if (!pyrt_any(reach && torus_may_meet_tube(oe, d, R(2.0) * root_hh, ra, rt)))
-        return; /* the lanes' chords stay off the tube's slab or inside its hole */
+        return false; /* the lanes' chords stay off the tube's slab or inside its hole */
+    tf->oe = oe;
+    tf->d = d;
+    tf->ra = ra;
+    tf->rt = rt;
+    tf->te = te;
+    tf->inv_len = inv_dlen * (real)prm[2]; /* t_local = x / (|d|/S), S a power of two */
+    tf->reach = reach;
     /* the monic quartic in x (the ray from oe) */
     real R2 = ra * ra;
     realv H = R(2.0) * v3_dot(d, oe);
@@ -242,19 +259,62 @@ PYRT_FN void torus_crossings(pyrt_local_ray lr, __global const wide *prm, int fl
     realv e2 = pyrt_fabs(R(2.0) * s * v2 - q) * pyrt_fabs(rr);
     realv v = s > R(0.0) && e1 <= e2 ? v1 : v2;
     realv beta1 = u - v, beta2 = u + v;
+    /* the smaller of the two from the larger (β1·β2 = rr): one division */
     maskv first_small = pyrt_fabs(beta1) < pyrt_fabs(beta2);
-    beta1 = first_small && beta2 != R(0.0) ? rr / beta2 : beta1;
-    beta2 = !first_small && beta1 != R(0.0) ? rr / beta1 : beta2;
+    realv big = first_small ? beta2 : beta1;
+    realv small = big != R(0.0) ? rr / big : (first_small ? beta1 : beta2);
+    beta1 = first_small ? small : beta1;
+    beta2 = first_small ? beta2 : small;
     realv y0, y1, y2, y3;
     torus_quadratic(s, beta1, &y0, &y1);
     torus_quadratic(-s, beta2, &y2, &y3);
-    realv x0 = torus_polish(oe, d, ra, rt, y0 - sh), x1 = torus_polish(oe, d, ra, rt, y1 - sh);
-    realv x2 = torus_polish(oe, d, ra, rt, y2 - sh), x3 = torus_polish(oe, d, ra, rt, y3 - sh);
-    realv none = (realv)NAN;
-    out->t0 = reach ? (te + x0) * inv_len : none;
-    out->t1 = reach ? (te + x1) * inv_len : none;
-    out->t2 = reach ? (te + x2) * inv_len : none;
-    out->t3 = reach ? (te + x3) * inv_len : none;
+    *x0 = y0 - sh;
+    *x1 = y1 - sh;
+    *x2 = y2 - sh;
+    *x3 = y3 - sh;
+    return true;
+}
+
+/* The local t of root x of torus_roots (NaN in lanes that miss the bounding sphere). */
+PYRT_FN realv torus_local_t(const torus_frame *tf, realv x)
+{
+    return tf->reach ? (tf->te + x) * tf->inv_len : (realv)NAN;
+}
+
+/* How far torus_polish may move a root, widened by 1/64 against rounding. */
+PYRT_FN real torus_polish_reach(const torus_frame *tf)
+{
+    return (real)PYRT_TORUS_NEWTON * R(0.5) * tf->rt * (R(1.0) + R(1.0) / R(64.0));
+}
+
+/* The roots in ascending order, NaN (not real) as +∞ at the end: a sorting network. */
+PYRT_FN void torus_sort4(realv *a, realv *b, realv *c, realv *d)
+{
+    realv inf = (realv)INFINITY; /* x == x: false for NaN only */
+    realv x0 = *a == *a ? *a : inf, x1 = *b == *b ? *b : inf;
+    realv x2 = *c == *c ? *c : inf, x3 = *d == *d ? *d : inf;
+    realv lo01 = pyrt_min(x0, x1), hi01 = pyrt_max(x0, x1);
+    realv lo23 = pyrt_min(x2, x3), hi23 = pyrt_max(x2, x3);
+    *a = pyrt_min(lo01, lo23);
+    *d = pyrt_max(hi01, hi23);
+    realv m1 = pyrt_max(lo01, lo23), m2 = pyrt_min(hi01, hi23);
+    *b = pyrt_min(m1, m2);
+    *c = pyrt_max(m1, m2);
+}
+
+/* Every crossing, each root polished (count and list queries; the closest hit polishes only
+ * the roots that may come first, scene.cl's pyrt_closest_torus). */
+PYRT_FN void torus_crossings(pyrt_local_ray lr, __global const wide *prm, int flags,
+                             pyrt_crossings *out)
+{
+    torus_frame tf;
+    realv x0, x1, x2, x3;
+    if (!torus_roots(lr, prm, &tf, &x0, &x1, &x2, &x3))
+        return;
+    out->t0 = torus_local_t(&tf, torus_polish(tf.oe, tf.d, tf.ra, tf.rt, x0));
+    out->t1 = torus_local_t(&tf, torus_polish(tf.oe, tf.d, tf.ra, tf.rt, x1));
+    out->t2 = torus_local_t(&tf, torus_polish(tf.oe, tf.d, tf.ra, tf.rt, x2));
+    out->t3 = torus_local_t(&tf, torus_polish(tf.oe, tf.d, tf.ra, tf.rt, x3));
 }
 
 /* The normal at the crossing of lr at local t `tl`, with the hit point first put back on the

@@ -69,6 +69,39 @@ def test_all_crossings_are_each_polished(dtype, cd):
         np.testing.assert_allclose(got, want, rtol=tol)
 
 
+@pytest.mark.parametrize("mixed", [False, True], ids=["torus-only", "with-a-sphere"])
+def test_closest_hit_is_the_nearest_listed_crossing_in_any_window(mixed, dtype, cd):
+    """cast_rays polishes a torus's roots nearest first and stops once no later root can come
+    before the best (scene.cl, pyrt_closest_torus): its t must be exactly the smallest of the
+    listed crossings (each root polished) in the ray's window, for windows that open and close
+    between crossings, and tori turned and scaled."""
+    rng = np.random.default_rng(11)
+    scene = pyrt.Scene()
+    scene.add_torus(1.0, 0.4)
+    scene.add_torus(0.5, 0.1, transform=pm.povray_transform(
+        [{"scale": [1, 2, 1]}, {"rotate": [70, 0, 20]}, {"translate": [0.2, 0.1, 0]}]))
+    if mixed:  # the every-type program (and its top level) instead of the torus-only one
+        scene.add_sphere([3, 0, 0], 0.2)
+    o, d = (a.astype(dtype) for a in sweep_rays(rng, 3000, 1.0, 0.4))
+    lst = scene.list_intersections(origins=o, directions=d, dtype=dtype, device=cd)
+    counts = np.diff(lst.ray_splits)
+    assert (counts >= 4).sum() > 100
+    # tmin just past crossing j (or 0), tmax anywhere from there on
+    first = lst.t_hit[lst.ray_splits[:-1][counts > 0]]
+    tmin = np.zeros(len(o), dtype)
+    tmin[counts > 0] = first * rng.choice([0.5, 1.0, 1.0001], (counts > 0).sum())
+    tmax = np.where(rng.random(len(o)) < 0.5, np.inf, tmin + rng.uniform(0, 3, len(o)))
+    hits = scene.cast_rays(origins=o, directions=d, tmin=tmin, tmax=tmax.astype(dtype),
+                           dtype=dtype, device=cd)
+    want = np.full(len(o), np.inf)
+    for i in np.flatnonzero(counts):
+        t = lst.t_hit[lst.ray_splits[i]:lst.ray_splits[i + 1]]
+        t = t[(t > tmin[i]) & (t < tmax[i])]
+        want[i] = t.min() if len(t) else np.inf
+    np.testing.assert_array_equal(hits.t_hit, want.astype(dtype))
+    assert np.isfinite(want).sum() > 1000 and (tmin > 0).sum() > 1000
+
+
 # Hard rays as exact literals: (origin, direction, tmin, expected t worked out by hand or None
 # for a miss, expected crossing count in (tmin, inf)). Torus R = 1, r = 0.25.
 HARD = [
