@@ -81,14 +81,22 @@ def pyrt_rates(scene, o, d, repeat, surface: bool = True):
     return median_rate(launch, len(o), repeat), median_rate(e2e, len(o), repeat)
 
 
+# An untimed pause before each timed call: numba's OpenMP workers busy-wait for a while after
+# a parallel loop returns and take a core from whatever runs next (measured: the torus kernel
+# timed right after numba's quartic ran 57 Mrays/s, 70 after a 50 ms pause).
+SETTLE_SECONDS = 0.1
+
+
 def interleaved_times(workloads: dict, repeat: int) -> dict:
     """Seconds of each callable per round, timed in turns (one call of each per round,
-    `repeat` rounds after a warm-up round), so that the machine's drift hits them all alike."""
+    `repeat` rounds after a warm-up round), so that the machine's drift hits them all alike;
+    each call starts after SETTLE_SECONDS of quiet."""
     for fn in workloads.values():
         fn()
     times: dict = {name: [] for name in workloads}
     for _ in range(repeat):
         for name, fn in workloads.items():
+            time.sleep(SETTLE_SECONDS)
             start = time.perf_counter()
             fn()
             times[name].append(time.perf_counter() - start)

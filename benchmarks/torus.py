@@ -94,27 +94,29 @@ def report(n: int, repeat: int) -> None:
         t_ref, _, _, _ = ref.closest(ref.crossings(torus.objects, o[:m], d[:m]), m)
         # torus, sphere and numba timed in turns, so that the machine's drift hits them alike
         tk, te = pyrt_workloads(torus, o, d)
+        tk_t, _ = pyrt_workloads(torus, o, d, surface=False)
         sk, _ = pyrt_workloads(sphere, o, d)
         out = np.empty(n, dt)
-        work = {"torus": tk, "torus e2e": te, "sphere": sk}
+        work = {"torus": tk, "torus e2e": te, "torus t": tk_t, "sphere": sk}
         if numba_baselines.available():
             work["numba"] = lambda o=o, d=d, out=out: numba_baselines.torus_t(o, d, BIG, SMALL,
                                                                              out)
         rates = interleaved_rates(work, n, repeat)
         k_t, e_t, k_s = rates["torus"], rates["torus e2e"], rates["sphere"]
+        k_tt = rates["torus t"]
         t_got = torus.cast_rays(origins=o[:m], directions=d[:m], dtype=dt).t_hit.astype(float)
         wrong, q, worst = t_error(t_got, t_ref)
         name = np.dtype(dt).name
-        results[name] = (k_t, k_s, o, d, t_ref)
-        print(f"pyrt torus {name}: kernel {k_t:.1f}, e2e {e_t:.1f}; sphere kernel {k_s:.1f} "
-              f"(torus/sphere {k_t / k_s:.2f}); t rel. error 99.9% {q:.1e}, max {worst:.1e}, "
-              f"wrong hit/miss {wrong}", flush=True)
+        results[name] = (k_t, k_s, o, d, t_ref, k_tt)
+        print(f"pyrt torus {name}: kernel {k_t:.1f} (t and ids only {k_tt:.1f}), e2e "
+              f"{e_t:.1f}; sphere kernel {k_s:.1f} (torus/sphere {k_t / k_s:.2f}); t rel. error "
+              f"99.9% {q:.1e}, max {worst:.1e}, wrong hit/miss {wrong}", flush=True)
         if numba_baselines.available():
             rate = rates["numba"]
             wrong, q, worst = t_error(out[:m].astype(float), t_ref)
             results[name] += (rate,)
-            print(f"  numba closed-form quartic {name}: {rate:.1f} (pyrt kernel / numba "
-                  f"{k_t / rate:.2f}); t rel. error 99.9% {q:.1e}, max {worst:.1e}, wrong "
+            print(f"  numba closed-form quartic {name} (t only): {rate:.1f} (pyrt t and ids / "
+                  f"numba {k_tt / rate:.2f}, every output / numba {k_t / rate:.2f}); t rel. error 99.9% {q:.1e}, max {worst:.1e}, wrong "
                   f"hit/miss {wrong} of {m}", flush=True)
         else:
             print("  numba: not installed (the bench extra); skipped")
@@ -130,10 +132,12 @@ def report(n: int, repeat: int) -> None:
     print("\nissue 4 targets:")
     print(f"  torus float32 >= 0.4x sphere float32: {k32 / s32:.2f}x "
           f"({'met' if k32 >= 0.4 * s32 else 'NOT met'})")
-    if len(results["float64"]) > 5:
-        k64, nb64 = results["float64"][0], results["float64"][5]
-        print(f"  torus float64 >= 3x numba float64: {k64 / nb64:.2f}x "
-              f"({'met' if k64 >= 3 * nb64 else 'NOT met'})")
+    if len(results["float64"]) > 6:
+        # numba computes t alone: pyrt's t-and-ids kernel is the like-for-like figure
+        k64, nb64 = results["float64"][5], results["float64"][6]
+        print(f"  torus float64 >= 3x numba float64 (t and ids vs t): {k64 / nb64:.2f}x "
+              f"({'met' if k64 >= 3 * nb64 else 'NOT met'}; every output "
+              f"{results['float64'][0] / nb64:.2f}x)")
     if not isinstance(o3, str):
         worst_ratio = min(k32 / rate for _, rate, _, _ in o3)
         print(f"  torus float32 >= 2x open3d: {worst_ratio:.2f}x at worst "
