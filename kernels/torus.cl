@@ -14,12 +14,11 @@
  *     I = |o|² + R² − r², J = 4R²(dx² + dz²), K = 8R²(dx·ox + dz·oz), L = 4R²(ox² + oz²);
  *  5. depressed (x = y − c3/4): y⁴ + p·y² + q·y + rr;
  *  6. the largest real root m of the resolvent m³ + p·m² + (p²/4 − rr)·m − q²/8 (trigonometric
- *     or Cardano form), polished by Newton steps (two in float64, one in float32) kept only
- *     where |F| decreases;
+ *     or Cardano form), polished by one Newton step kept only where |F| decreases;
  *  7. s = √(2m), u = p/2 + m, v = q/(2s) or ±√(u² − rr), whichever has the smaller backward
  *     error; β1 = u − v, β2 = u + v, the smaller one replaced by rr/the larger;
  *  8. y² + s·y + β1 = 0 and y² − s·y + β2 = 0 by the cancellation-free quadratic;
- *  9. Newton steps per root on f = g·h (one in float32, two in float64; the factored quartic,
+ *  9. one Newton step per root on f = g·h (the factored quartic,
  *     §5: g = (ρ − R)² + y² − r²,
  *     h = (ρ + R)² + y² − r²), a step rejected if it moves more than r/2.
  * Notes 5.2.6 (a torus off the origin): by the transform, never by an expanded polynomial.
@@ -69,13 +68,11 @@ PYRT_FN realv torus_cbrt(realv x)
     return pyrt_copysign(y, x);
 }
 
-/* Newton steps on the resolvent: two in float64; one in float32, whose roots are then
- * polished on the quartic anyway. */
-#if PYRT_REAL_DOUBLE
-#define PYRT_RESOLVENT_NEWTON 2
-#else
+/* Newton steps on the resolvent, whose roots are then polished on the quartic anyway: one in
+ * both precisions. The reference's float64 recipe takes two here and two on the quartic; with
+ * one each, issue 4's sweep (benchmarks.torus_accuracy, 9 tori × 20 000 rays) kept its float64
+ * figures to within 2e-17 at the 99.9th percentile and its maxima, for +23 % speed. */
 #define PYRT_RESOLVENT_NEWTON 1
-#endif
 
 /* The largest real root of m³ + a·m² + b·m + c. */
 PYRT_FN realv torus_resolvent(realv a, realv b, realv c)
@@ -119,12 +116,9 @@ PYRT_FN void torus_factors(vec3 o, vec3 d, real ra, real rt, realv x, realv *g, 
     *hp = R(2.0) * ((rho + ra) * drho + p.y * d.y);
 }
 
-/* Newton steps per root: one is enough for float32 (torus-quartic.md §6); double takes two. */
-#if PYRT_REAL_DOUBLE
-#define PYRT_TORUS_NEWTON 2
-#else
+/* Newton steps per root: one is enough for float32 (torus-quartic.md §6) and, measured on
+ * issue 4's sweep, for float64 too (see PYRT_RESOLVENT_NEWTON). */
 #define PYRT_TORUS_NEWTON 1
-#endif
 
 /* x − (g·h)/(g·h)′ at o + x·d with both sides of the quotient multiplied by ρ, so that ρ′ = s/ρ
  * costs no division of its own. */
