@@ -2,8 +2,9 @@
 
 ``trimesh.creation.icosphere(subdivisions=6)`` (81,920 triangles) and ``(8)`` (1,310,720):
 1024×1024 pinhole rays from (0, 0, −3) toward the origin, 60° field of view, passed to pyrt as
-the image they are, (1024, 1024, 3) (so its packets are 4x4 pixels), and flat for comparison;
-the peers get the same rays flat; medians of 5. Build: ``pyrt.bvh.build`` alone and the whole first
+the image they are, (1024, 1024, 3) (so its packets are tiles of 4x4 or 4x2 pixels), and flat
+for comparison; the peers get the same rays flat; pyrt and the peers timed in turns, medians of
+5 rounds. Build: ``pyrt.bvh.build`` alone and the whole first
 query (packing and BVH). Closest hit: ``cast_rays(surface=False)`` (t and ids) and every output,
 against Open3D's ``RaycastingScene.cast_rays`` (open3d-cpu; it needs Debian's libusb-1.0-0),
 embreex (one thread, ``rtcIntersect1`` in a loop) and Mitsuba 3's ``llvm_ad_rgb``
@@ -22,6 +23,8 @@ import pyrt
 from pyrt import bvh
 from pyrt.timing import median_seconds
 
+from .intersect import interleaved_rates
+
 
 def pinhole(n: int = 1024, fov_deg: float = 60.0):
     half = np.tan(np.radians(fov_deg) / 2)
@@ -33,7 +36,8 @@ def pinhole(n: int = 1024, fov_deg: float = 60.0):
     return np.array([0.0, 0.0, -3.0], np.float32), d.astype(np.float32)
 
 
-def open3d_rate(v, f, o, d, repeat):
+def open3d_workload(v, f, o, d):
+    """(callable casting the rays, "") or (None, why not)."""
     try:
         import open3d as o3d
     except Exception as exc:  # noqa: BLE001 - a missing peer is a note, never a failure
@@ -43,11 +47,10 @@ def open3d_rate(v, f, o, d, repeat):
                         o3d.core.Tensor(f.astype(np.uint32)))
     rays = o3d.core.Tensor(np.ascontiguousarray(
         np.concatenate([np.broadcast_to(o, d.shape), d], axis=1)))
-    s = median_seconds(lambda: scene.cast_rays(rays), repeat)
-    return len(d) / s / 1e6, ""
+    return (lambda: scene.cast_rays(rays)), ""
 
 
-def embreex_rate(v, f, o, d, repeat):
+def embreex_workload(v, f, o, d):
     try:
         from embreex import rtcore_scene
         from embreex.mesh_construction import TriangleMesh
@@ -56,14 +59,13 @@ def embreex_rate(v, f, o, d, repeat):
     scene = rtcore_scene.EmbreeScene()
     TriangleMesh(scene, v.astype(np.float32), f.astype(np.int32))
     origins = np.ascontiguousarray(np.broadcast_to(o, d.shape))
-    s = median_seconds(lambda: scene.run(origins, d), repeat)
-    return len(d) / s / 1e6, ""
+    return (lambda: scene.run(origins, d)), ""
 
 
 LIBLLVM = "/usr/lib/x86_64-linux-gnu/libLLVM-19.so"
 
 
-def mitsuba_rate(v, f, o, d, repeat):
+def mitsuba_workload(v, f, o, d):
     import os
 
     if "DRJIT_LIBLLVM_PATH" not in os.environ and os.path.exists(LIBLLVM):
@@ -91,8 +93,11 @@ def mitsuba_rate(v, f, o, d, repeat):
         dr.eval(si.t, si.prim_index)
         dr.sync_thread()  # evaluation is asynchronous: wait for it
 
-    s = median_seconds(run, repeat)
-    return len(d) / s / 1e6, ""
+    return run, ""
+
+
+PEERS = (("open3d RaycastingScene", open3d_workload), ("embreex", embreex_workload),
+         ("mitsuba 3 ray_intersect_preliminary", mitsuba_workload))
 
 
 def main(argv=None) -> None:
@@ -115,26 +120,32 @@ def main(argv=None) -> None:
         t0 = time.perf_counter()
         scene.cast_rays(origins=o, directions=d[:64], surface=False)
         t_first = time.perf_counter() - t0
-        image = d.reshape(1024, 1024, 3)  # image-shaped: packets of 4x4 pixels
-        ids = len(d) / median_seconds(
-            lambda s=scene: s.cast_rays(origins=o, directions=image, surface=False),
-            repeat) / 1e6
-        full = len(d) / median_seconds(
-            lambda s=scene: s.cast_rays(origins=o, directions=image), repeat) / 1e6
-        flat = len(d) / median_seconds(
-            lambda s=scene: s.cast_rays(origins=o, directions=d, surface=False), repeat) / 1e6
+        image = d.reshape(1024, 1024, 3)  # image-shaped: packets are tiles of pixels
+        work = {
+            "ids": lambda s=scene: s.cast_rays(origins=o, directions=image, surface=False),
+            "full": lambda s=scene: s.cast_rays(origins=o, directions=image),
+            "flat": lambda s=scene: s.cast_rays(origins=o, directions=d, surface=False)}
+        notes = {}
+        for label, make in PEERS:
+            fn, note = make(v, f, o, d)
+            if fn is None:
+                notes[label] = note
+            else:
+                work[label] = fn
+        # pyrt and the peers in turns, so that the machine's drift hits them alike
+        rates = interleaved_rates(work, len(d), repeat)
+        ids, full = rates["ids"], rates["full"]
         st = scene.stats()
         print(f"icosphere sub {sub}: {len(f):,} triangles, {st['bvh_nodes']:,} BVH nodes "
               f"({st['bvh_bytes'] / 2**20:.1f} MiB); build {t_build:.3f} s (first query, "
               f"packing included, {t_first:.2f} s)")
         print(f"  pyrt closest hit, (1024, 1024, 3) rays: t and ids {ids:.1f} Mrays/s, every "
-              f"output {full:.1f}; the same rays flat (N, 3), rows of 16: t and ids {flat:.1f}")
-        for label, fn in (("open3d RaycastingScene", open3d_rate), ("embreex", embreex_rate),
-                          ("mitsuba 3 ray_intersect_preliminary", mitsuba_rate)):
-            rate, note = fn(v, f, o, d, repeat)
-            if rate is None:
-                print(f"  {label}: skipped, {note}")
+              f"output {full:.1f}; the same rays flat (N, 3): t and ids {rates['flat']:.1f}")
+        for label, _ in PEERS:
+            if label in notes:
+                print(f"  {label}: skipped, {notes[label]}")
             else:
+                rate = rates[label]
                 print(f"  {label}: {rate:.1f} Mrays/s (pyrt t and ids {ids / rate:.2f}x, every "
                       f"output {full / rate:.2f}x)")
     print("many objects: python -m benchmarks.objects")
