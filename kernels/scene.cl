@@ -680,6 +680,36 @@ PYRT_FN idxv pyrt_in_window(realv t, realv t_min, realv t_max)
 
 /* The crossings of every object in each lane's window, counted; with stop, the loop ends
  * once every lane has one (any hit). */
+/* 1 in the lanes of `active` where torus k has a crossing in the window, else 0 (any hit):
+ * the sorted roots polished in turn, only where they may fall in a window still open, so a
+ * shadow ray usually polishes one root instead of four (as pyrt_closest_torus). */
+PYRT_FN idxv pyrt_torus_any(pyrt_ray r, pyrt_local_ray lr, __global const wide *prm,
+                            maskv active)
+{
+    torus_frame tf;
+    realv x[4];
+    idxv found = (idxv)0;
+    if (!torus_roots(lr, prm, &tf, &x[0], &x[1], &x[2], &x[3]))
+        return found;
+    torus_sort4(&x[0], &x[1], &x[2], &x[3]);
+    real slack = torus_polish_reach(&tf);
+    maskv open = active && tf.reach;
+    for (int i = 0; i < 4; i++) {
+        open = open && pyrt_world_t(lr, torus_local_t(&tf, x[i] - slack)) < r.t_max;
+        maskv wanted = open && pyrt_world_t(lr, torus_local_t(&tf, x[i] + slack)) > r.t_min;
+        if (!pyrt_any(open))
+            break;
+        if (!pyrt_any(wanted))
+            continue;
+        realv t = pyrt_world_t(lr, torus_local_t(&tf, torus_polish(tf.oe, tf.d, tf.ra, tf.rt,
+                                                                   x[i])));
+        maskv hit = wanted && pyrt_t_in_window(t, r.t_min, r.t_max);
+        found = hit ? (idxv)1 : found;
+        open = open && !hit;
+    }
+    return found;
+}
+
 /* The crossings of object k in each lane's window (with `stop`, lanes of `active` only). */
 PYRT_FN idxv pyrt_tally_object(int k, pyrt_ray r, wvec3 ow, wvec3 dw, maskv active,
                                pyrt_bound_ray bound, __global const int *obj_i,
@@ -697,6 +727,8 @@ PYRT_FN idxv pyrt_tally_object(int k, pyrt_ray r, wvec3 ow, wvec3 dw, maskv acti
                         { count += pyrt_in_window(pyrt_t, r.t_min, r.t_max); })
         return count;
     }
+    if (PYRT_HAS(PYRT_TORUS) && type == PYRT_TORUS && stop)
+        return pyrt_torus_any(r, lr, rec + PYRT_PRM, active);
     pyrt_crossings c;
     pyrt_analytic_crossings(type, lr, rec + PYRT_PRM, flags, &c);
     return pyrt_in_window(pyrt_world_t(lr, c.t0), r.t_min, r.t_max) +

@@ -70,7 +70,7 @@ def test_all_crossings_are_each_polished(dtype, cd):
 
 
 @pytest.mark.parametrize("mixed", [False, True], ids=["torus-only", "with-a-sphere"])
-def test_closest_hit_is_the_nearest_listed_crossing_in_any_window(mixed, dtype, cd):
+def test_closest_and_any_hit_agree_with_the_listed_crossings_in_any_window(mixed, dtype, cd):
     """cast_rays polishes a torus's roots nearest first and stops once no later root can come
     before the best (scene.cl, pyrt_closest_torus): its t must be exactly the smallest of the
     listed crossings (each root polished) in the ray's window, for windows that open and close
@@ -100,6 +100,11 @@ def test_closest_hit_is_the_nearest_listed_crossing_in_any_window(mixed, dtype, 
         want[i] = t.min() if len(t) else np.inf
     np.testing.assert_array_equal(hits.t_hit, want.astype(dtype))
     assert np.isfinite(want).sum() > 1000 and (tmin > 0).sum() > 1000
+    # any hit polishes roots in turn too (scene.cl, pyrt_torus_any): occluded exactly where a
+    # listed crossing lies in the window
+    occ = scene.test_occlusions(origins=o, directions=d, tmin=tmin, tmax=tmax.astype(dtype),
+                                dtype=dtype, device=cd)
+    np.testing.assert_array_equal(occ, np.isfinite(want))
 
 
 # Hard rays as exact literals: (origin, direction, tmin, expected t worked out by hand or None
