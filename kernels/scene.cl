@@ -678,8 +678,6 @@ PYRT_FN idxv pyrt_in_window(realv t, realv t_min, realv t_max)
     return pyrt_t_in_window(t, t_min, t_max) ? (idxv)1 : (idxv)0;
 }
 
-/* The crossings of every object in each lane's window, counted; with stop, the loop ends
- * once every lane has one (any hit). */
 /* 1 in the lanes of `active` where torus k has a crossing in the window, else 0 (any hit):
  * the sorted roots polished in turn, only where they may fall in a window still open, so a
  * shadow ray usually polishes one root instead of four (as pyrt_closest_torus). */
@@ -737,8 +735,10 @@ PYRT_FN idxv pyrt_tally_object(int k, pyrt_ray r, wvec3 ow, wvec3 dw, maskv acti
            pyrt_in_window(pyrt_world_t(lr, c.t3), r.t_min, r.t_max);
 }
 
-/* casts: null, or one flag per object, 0 where its crossings do not count (the renderer's
- * no_shadow objects for shadow rays); skip: an object left out, or −1 (as pyrt_find_closest). */
+/* The crossings of every object in each lane's window, counted; with stop, the loop ends
+ * once every lane has one (any hit). casts: null, or one flag per object, 0 where its crossings
+ * do not count (the renderer's no_shadow objects for shadow rays); skip: an object left out,
+ * or −1 (as pyrt_find_closest). */
 PYRT_FN idxv pyrt_tally(pyrt_ray r, __global const int *obj_i, __global const wide *obj_r,
                         int n_obj, __global const real *tri_r, __global const real *bvh,
                         __global const int *top, bool stop, __global const uchar *casts,
