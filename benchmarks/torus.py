@@ -116,8 +116,9 @@ def report(n: int, repeat: int) -> None:
             wrong, q, worst = t_error(out[:m].astype(float), t_ref)
             results[name] += (rate,)
             print(f"  numba closed-form quartic {name} (t only): {rate:.1f} (pyrt t and ids / "
-                  f"numba {k_tt / rate:.2f}, every output / numba {k_t / rate:.2f}); t rel. error 99.9% {q:.1e}, max {worst:.1e}, wrong "
-                  f"hit/miss {wrong} of {m}", flush=True)
+                  f"numba {k_tt / rate:.2f}, every output / numba {k_t / rate:.2f}); t rel. "
+                  f"error 99.9% {q:.1e}, max {worst:.1e}, wrong hit/miss {wrong} of {m}",
+                  flush=True)
         else:
             print("  numba: not installed (the bench extra); skipped")
     k32, s32, o32, d32, t_ref32 = results["float32"][:5]
