@@ -489,22 +489,17 @@ PYRT_FN void pyrt_closest_torus(pyrt_best *best, int k, pyrt_ray r, pyrt_local_r
 {
     torus_frame tf;
     realv x[4];
-    if (!torus_roots(lr, prm, &tf, &x[0], &x[1], &x[2], &x[3]))
+    if (!torus_sorted_roots(lr, prm, &tf, x))
         return;
-    torus_sort4(&x[0], &x[1], &x[2], &x[3]);
-    real slack = torus_polish_reach(&tf);
     vec2 none = v2((realv)R(0.0), (realv)R(0.0));
     maskv open = valid && tf.reach;
     for (int i = 0; i < 4; i++) {
-        /* later roots are larger: a lane whose root i cannot beat its best is done */
-        open = open && pyrt_world_t(lr, torus_local_t(&tf, x[i] - slack)) < best->t;
-        maskv wanted = open && pyrt_world_t(lr, torus_local_t(&tf, x[i] + slack)) > r.t_min;
+        maskv wanted = torus_root_in_reach(&tf, lr, x[i], r.t_min, best->t, &open);
         if (!pyrt_any(open))
             return;
         if (!pyrt_any(wanted))
             continue;
-        realv tl = torus_local_t(&tf, torus_polish(tf.oe, tf.d, tf.ra, tf.rt, x[i]));
-        tl = wanted ? tl : (realv)NAN;
+        realv tl = wanted ? torus_polished_t(&tf, x[i]) : (realv)NAN;
         pyrt_offer(best, pyrt_world_t(lr, tl), tl, k, PYRT_TORUS, (idxv)0, none, r.t_min, lr);
     }
 }
@@ -687,20 +682,16 @@ PYRT_FN idxv pyrt_torus_any(pyrt_ray r, pyrt_local_ray lr, __global const wide *
     torus_frame tf;
     realv x[4];
     idxv found = (idxv)0;
-    if (!torus_roots(lr, prm, &tf, &x[0], &x[1], &x[2], &x[3]))
+    if (!torus_sorted_roots(lr, prm, &tf, x))
         return found;
-    torus_sort4(&x[0], &x[1], &x[2], &x[3]);
-    real slack = torus_polish_reach(&tf);
     maskv open = active && tf.reach;
     for (int i = 0; i < 4; i++) {
-        open = open && pyrt_world_t(lr, torus_local_t(&tf, x[i] - slack)) < r.t_max;
-        maskv wanted = open && pyrt_world_t(lr, torus_local_t(&tf, x[i] + slack)) > r.t_min;
+        maskv wanted = torus_root_in_reach(&tf, lr, x[i], r.t_min, r.t_max, &open);
         if (!pyrt_any(open))
             break;
         if (!pyrt_any(wanted))
             continue;
-        realv t = pyrt_world_t(lr, torus_local_t(&tf, torus_polish(tf.oe, tf.d, tf.ra, tf.rt,
-                                                                   x[i])));
+        realv t = pyrt_world_t(lr, torus_polished_t(&tf, x[i]));
         maskv hit = wanted && pyrt_t_in_window(t, r.t_min, r.t_max);
         found = hit ? (idxv)1 : found;
         open = open && !hit;

@@ -296,8 +296,36 @@ PYRT_FN void torus_sort4(realv *a, realv *b, realv *c, realv *d)
     *c = pyrt_max(m1, m2);
 }
 
-/* Every crossing, each root polished (count and list queries; the closest hit polishes only
- * the roots that may come first, scene.cl's pyrt_closest_torus). */
+/* The local t of root x of torus_roots once torus_polish has made it more accurate. */
+PYRT_FN realv torus_polished_t(const torus_frame *tf, realv x)
+{
+    return torus_local_t(tf, torus_polish(tf->oe, tf->d, tf->ra, tf->rt, x));
+}
+
+/* torus_roots in ascending order: the order in which the closest and any-hit searches
+ * (scene.cl) polish them, stopping early. */
+PYRT_FN bool torus_sorted_roots(pyrt_local_ray lr, __global const wide *prm, torus_frame *tf,
+                                realv x[4])
+{
+    if (!torus_roots(lr, prm, tf, &x[0], &x[1], &x[2], &x[3]))
+        return false;
+    torus_sort4(&x[0], &x[1], &x[2], &x[3]);
+    return true;
+}
+
+/* For sorted root x (world window t_min .. t_hi): closes the lanes of *open whose root cannot
+ * come before t_hi even once polished (their later roots are larger: closed for good), and
+ * returns the open lanes where it may also lie beyond t_min, the ones worth polishing. */
+PYRT_FN maskv torus_root_in_reach(const torus_frame *tf, pyrt_local_ray lr, realv x,
+                                  realv t_min, realv t_hi, maskv *open)
+{
+    real slack = torus_polish_reach(tf);
+    *open = *open && pyrt_world_t(lr, torus_local_t(tf, x - slack)) < t_hi;
+    return *open && pyrt_world_t(lr, torus_local_t(tf, x + slack)) > t_min;
+}
+
+/* Every crossing, each root polished (count and list queries; the closest and any-hit
+ * searches polish only the roots they need, scene.cl's pyrt_closest_torus, pyrt_torus_any). */
 PYRT_FN void torus_crossings(pyrt_local_ray lr, __global const wide *prm, int flags,
                              pyrt_crossings *out)
 {
@@ -305,10 +333,10 @@ PYRT_FN void torus_crossings(pyrt_local_ray lr, __global const wide *prm, int fl
     realv x0, x1, x2, x3;
     if (!torus_roots(lr, prm, &tf, &x0, &x1, &x2, &x3))
         return;
-    out->t0 = torus_local_t(&tf, torus_polish(tf.oe, tf.d, tf.ra, tf.rt, x0));
-    out->t1 = torus_local_t(&tf, torus_polish(tf.oe, tf.d, tf.ra, tf.rt, x1));
-    out->t2 = torus_local_t(&tf, torus_polish(tf.oe, tf.d, tf.ra, tf.rt, x2));
-    out->t3 = torus_local_t(&tf, torus_polish(tf.oe, tf.d, tf.ra, tf.rt, x3));
+    out->t0 = torus_polished_t(&tf, x0);
+    out->t1 = torus_polished_t(&tf, x1);
+    out->t2 = torus_polished_t(&tf, x2);
+    out->t3 = torus_polished_t(&tf, x3);
 }
 
 /* The normal at the crossing of lr at local t `tl`, with the hit point first put back on the

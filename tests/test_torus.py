@@ -86,7 +86,8 @@ def test_closest_and_any_hit_agree_with_the_listed_crossings_in_any_window(mixed
     lst = scene.list_intersections(origins=o, directions=d, dtype=dtype, device=cd)
     counts = np.diff(lst.ray_splits)
     assert (counts >= 4).sum() > 100
-    # tmin just past crossing j (or 0), tmax anywhere from there on
+    # tmin before, at or just past the first listed crossing (or 0), so that the closest hit
+    # must sometimes pass over roots; tmax infinite or anywhere from tmin on
     first = lst.t_hit[lst.ray_splits[:-1][counts > 0]]
     tmin = np.zeros(len(o), dtype)
     tmin[counts > 0] = first * rng.choice([0.5, 1.0, 1.0001], (counts > 0).sum())
