@@ -9,6 +9,9 @@ PY      = $(VENV)/bin/python
 STAMP_RUN  = $(VENV)/.pyrt-installed
 STAMP_TEST = $(VENV)/.pyrt-test-installed
 PYTEST_ARGS ?=
+# the suite in parallel workers (pytest-xdist, the test extra): on a cold kernel cache it is
+# mostly PoCL compiling programs, one core each (2 cores: 428 s against 831 s serial)
+PYTEST_WORKERS ?= -n auto --maxprocesses=4
 
 .PHONY: demo test venv povray bench wheel clean
 
@@ -18,7 +21,7 @@ demo: $(STAMP_RUN)
 	$(VENV)/bin/pyrt render examples/showcase.toml -o out/showcase.png
 
 test: $(STAMP_TEST) povray
-	$(PY) -m pytest $(PYTEST_ARGS)
+	$(PY) -m pytest $(PYTEST_WORKERS) $(PYTEST_ARGS)
 
 # The peers in the bench extra: numba, Open3D (open3d-cpu needs Debian's libusb-1.0-0),
 # embreex, and Mitsuba 3 (its LLVM backend needs Debian's libllvm19).
