@@ -141,7 +141,7 @@ def streaming(o, d, ids_only: bool = False):
     cd = get_device(None)
     dt = o.dtype
     precision = "float64" if dt == np.float64 else "float32"
-    lanes = queries.lanes(cd)
+    lanes = queries.lanes(cd, precision)
     program = get_program(cd, "streaming", precision,
                           ("-D", f"PYRT_HAS_FP64={int(cd.has_fp64)}", "-D", f"PYRT_LANES={lanes}"))
     kernel = program.kernel("stream_ids" if ids_only else "stream_hits")

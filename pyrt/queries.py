@@ -22,17 +22,22 @@ LOCAL_SIZE = 64
 DEFAULT_CHUNK = 1 << 22
 
 
-def lanes(cd: ComputeDevice) -> int:
-    """Rays per work-item (kernels/common/real.h): two SIMD registers' worth of float32 on
-    PoCL's CPU driver, at most 16, whose vectoriser cannot otherwise spread this code over SIMD
-    lanes; one on GPUs. Two registers per value give the core independent work to overlap the
-    latency of long dependency chains (the torus quartic, BVH walks): measured with AVX2 (8
-    floats a register), 16 lanes against 8 ran the torus +15-22 %, icosphere meshes +3-11 %
-    and the renderer +4-10 %, simple primitives within ±7 %; with AVX-512 16 lanes (one
-    register) ran 25-30 % faster than 8. float64 uses as many lanes as float32."""
+def lanes(cd: ComputeDevice, precision: str = "float32") -> int:
+    """Rays per work-item (kernels/common/real.h): two SIMD registers' worth of ``precision``
+    on PoCL's CPU driver, at most 16, whose vectoriser cannot otherwise spread this code over
+    SIMD lanes; one on GPUs. Two registers per value give the core independent work to overlap
+    the latency of long dependency chains (the torus quartic, BVH walks): measured with AVX2 (8
+    floats a register), float32 on 16 lanes against 8 ran the torus +15-22 %, icosphere meshes
+    +3-11 % and the renderer +4-10 %, simple primitives within ±7 %; with AVX-512 16 lanes (one
+    register) ran 25-30 % faster than 8. float64 on AVX2 (4 doubles a register): 8 lanes
+    against 16 ran the torus +28-35 %, boxes +43 %, triangles +31 %, cylinders +6 %, an
+    icosphere of 82k faces +8 %, spheres alike: four registers per value spilled."""
     if not (cd.is_cpu and POCL_PLATFORM_NAME in cd.device.platform.name):
         return 1
     width = cd.device.preferred_vector_width_float
+    if precision == "float64":
+        # a device that prefers no double vectors: half as many doubles as floats a register
+        width = cd.device.preferred_vector_width_double or width // 2
     return min(16, 2 * width) if width in (2, 4, 8, 16) else 1
 
 
@@ -115,7 +120,7 @@ class _Launch:
         self.chunk = _chunk_size(self.cd, chunk_size)
         packed, self.scene_args = scene_arguments(scene, self.dt, self.cd)
         self.packed = packed
-        self.lanes = lanes(self.cd)
+        self.lanes = lanes(self.cd, precision)
         self.programs = {}
         self.precision = precision
         self.use_tiles(_tile_width(self.batch.shape, self.lanes, packed))
@@ -191,7 +196,7 @@ class _Launch:
         out_bufs = [buffers.output_buffer(self.cd, o) for o in outputs]
         knl = self.program(n_lanes, surface).kernel(name)
         items = -(-(stop - start) // n_lanes)
-        tile_w = self.tile_w if n_lanes == 16 else 0
+        tile_w = self.tile_w if n_lanes == self.lanes else 0  # tiles of self.lanes' shape
         buffers.launch(self.cd, knl, items, LOCAL_SIZE,
                        [*self.ray_args(start, stop, tile_w), *extra, *out_bufs],
                        list(zip(out_bufs, outputs, strict=True)))

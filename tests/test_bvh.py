@@ -278,7 +278,7 @@ def test_image_shaped_batches_give_the_same_results_in_tiles(dtype, rng, n_lanes
     must equal the flat batch's."""
     from pyrt import queries
 
-    monkeypatch.setattr(queries, "lanes", lambda cd: n_lanes)
+    monkeypatch.setattr(queries, "lanes", lambda cd, precision="float32": n_lanes)
     v, f = icosphere(3)
     scene = pyrt.Scene()
     scene.add_mesh(v, f)
@@ -286,6 +286,10 @@ def test_image_shaped_batches_give_the_same_results_in_tiles(dtype, rng, n_lanes
     dirs = rng.normal(size=(12, 20, 3)) * [0.4, 0.4, 1] + [0, 0, 1]
     job = queries._Launch(scene, None, [0, 0, -4], dirs, 0.0, np.inf, dtype, None, None)
     assert job.tile_w == 20
+    launched = []  # the tile width every launch passes its kernel
+    ray_args = queries._Launch.ray_args
+    monkeypatch.setattr(queries._Launch, "ray_args", lambda self, a, b, tile_w=0: (
+        launched.append(tile_w), ray_args(self, a, b, tile_w))[1])
     flat = dirs.reshape(-1, 3)
     for chunk in (None, 80):  # 80 rays: one 4-row band per chunk
         a = scene.cast_rays(origins=[0, 0, -4], directions=dirs, dtype=dtype, chunk_size=chunk)
@@ -299,6 +303,7 @@ def test_image_shaped_batches_give_the_same_results_in_tiles(dtype, rng, n_lanes
     np.testing.assert_array_equal(cnt.reshape(-1), scene.count_intersections(
         origins=[0, 0, -4], directions=flat, dtype=dtype))
     assert a.hit.mean() > 0.15
+    assert launched.count(20) >= 5 and set(launched) == {0, 20}  # tiles, and flat rows for b
     # per-pixel origins and windows: the tiles' row loads of every input
     origins = rng.normal(scale=0.05, size=dirs.shape) + [0, 0, -4]
     tmin = rng.uniform(0, 2, size=dirs.shape[:2])

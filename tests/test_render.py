@@ -204,7 +204,7 @@ def test_showcase_geometry_ids_match_cast_rays(n_lanes, monkeypatch):
     either shape (the lane count a device gets depends on its SIMD width: both run here)."""
     import pyrt.renderer as pr
 
-    monkeypatch.setattr(pr, "lanes", lambda cd: n_lanes)
+    monkeypatch.setattr(pr, "lanes", lambda cd, precision="float32": n_lanes)
     desc = load_scene(SHOWCASE)
     w, h = 96, 72
     result = render(desc, w, h)
