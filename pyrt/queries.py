@@ -30,8 +30,9 @@ def lanes(cd: ComputeDevice, precision: str = "float32") -> int:
     floats a register), float32 on 16 lanes against 8 ran the torus +15-22 %, icosphere meshes
     +3-11 % and the renderer +4-10 %, simple primitives within ±7 %; with AVX-512 16 lanes (one
     register) ran 25-30 % faster than 8. float64 on AVX2 (4 doubles a register): 8 lanes
-    against 16 ran the torus +28-35 %, boxes +43 %, triangles +31 %, cylinders +6 %, an
-    icosphere of 82k faces +8 %, spheres alike: four registers per value spilled."""
+    against 16 ran the torus +28-35 %, boxes +43 %, triangles +31 %, cylinders +6 %,
+    icospheres +9 % (82k faces) and +20 % (1.3M), spheres alike: four registers a value
+    spilled."""
     if not (cd.is_cpu and POCL_PLATFORM_NAME in cd.device.platform.name):
         return 1
     width = cd.device.preferred_vector_width_float

@@ -202,7 +202,7 @@ class Renderer:
         if self._program is None:  # a cold build is not trace time
             packed = scene_arguments(self.scene, self.dt, cd)[0]
             options = ("-D", f"PYRT_HAS_FP64={int(cd.has_fp64)}",
-                       "-D", f"PYRT_LANES={lanes(cd, self.precision)}", "-D", f"PYRT_TYPES={type_mask(packed)}")
+                       "-D", f"PYRT_LANES={self._lanes()}", "-D", f"PYRT_TYPES={type_mask(packed)}")
             self._program = get_program(cd, "render", self.precision, options)
         start = time.perf_counter()
         packed, scene_args = scene_arguments(self.scene, self.dt, cd)
@@ -218,7 +218,7 @@ class Renderer:
                  np.int32(self.desc.render.max_trace_level)]
         # blocks of whole rows, a multiple of 4 of them, so that packets can be tiles
         rows = max(4, BLOCK_PIXELS // w // 4 * 4)
-        tall = tile_rows(lanes(cd, self.precision))
+        tall = tile_rows(self._lanes())
         for row in range(0, h, rows):
             first, count = row * w, min(rows, h - row) * w
             tile_w = w if tall and w % 4 == 0 and count % (tall * w) == 0 else 0
@@ -231,6 +231,10 @@ class Renderer:
             a = getattr(out, name)
             setattr(out, name, a.reshape(h, w, *a.shape[1:]))
         return out
+
+    def _lanes(self) -> int:
+        """Rays per work-item of this renderer's programs (queries.lanes)."""
+        return lanes(self.device, self.precision)
 
     def _block(self, scene_args: list, tile_w: int, setup: list, first: int, count: int,
                shade: list, out: RenderResult) -> None:
@@ -245,7 +249,7 @@ class Renderer:
         if self.dt != F32:  # the kernel writes reals; the result is float32
             outputs[:4] = [None if a is None else self._output(f"real {k}", a.shape, self.dt)
                            for k, a in enumerate(rows[:4])]
-        items = -(-count // lanes(cd, self.precision))
+        items = -(-count // self._lanes())
         counts = self._output("ray counts", (buffers.global_size(items, LOCAL_SIZE), 2),
                               np.int32)
         outputs.append(counts)
