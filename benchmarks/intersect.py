@@ -9,7 +9,8 @@ outputs as cast_rays; the ``bench`` extra), a lean float32 numpy sphere (t only)
 streaming ceilings (kernels/streaming.cl: the same bytes in and out with no arithmetic), all
 timed in turns so that the machine's drift hits them alike. Rays start 5 radii away, aimed so
 that about half hit. Figures are medians of R runs; this machine is noisy, so compare ratios.
-Then the torus section of issue 4 (benchmarks/torus.py).
+Then what a small query costs (``cast_rays`` on 1,024 and 16,384 rays, milliseconds a call)
+and the torus section of issue 4 (benchmarks/torus.py).
 """
 
 from __future__ import annotations
@@ -247,10 +248,39 @@ def main(argv=None) -> None:
           f"{lean:.2f}x ({verdict(lean >= 0.7)})")
     print(f"  every primitive >= 5x the numpy reference: worst {worst_ref_ratio:.0f}x "
           f"({verdict(worst_ref_ratio >= 5)})")
+    small_batches(repeat)
     from . import torus  # the torus section of issue 4, side by side in the same run
     m = max(1 << 16, n // 4)
     print(f"\ntorus (R = 1, r = 0.25), {m} rays aimed at its bounding box:")
     torus.report(m, repeat)
+
+
+SMALL_CALLS = 100
+
+
+def small_batches(repeat: int) -> None:
+    """What a query costs besides its rays: ``cast_rays`` on 1,024 and 16,384 float32 rays at
+    one sphere, milliseconds a call (median over rounds of SMALL_CALLS calls, in turns with
+    numba's t-only kernel on the same rays, which has almost no fixed cost)."""
+    scene = pyrt.Scene()
+    scene.add_sphere([0, 0, 0], 1.0)
+    print(f"\nsmall batches (one sphere, float32; ms a call, median of {repeat} rounds of "
+          f"{SMALL_CALLS} calls):")
+    for n in (1024, 16384):
+        o, d = make_rays(n, np.float32)
+        out = np.empty(n, np.float32)
+
+        def calls(fn):
+            return lambda: [fn() for _ in range(SMALL_CALLS)]
+        work = {"cast_rays": calls(lambda: scene.cast_rays(origins=o, directions=d)),
+                "t,ids": calls(lambda: scene.cast_rays(origins=o, directions=d,
+                                                       surface=False))}
+        if numba_baselines.available():
+            work["numba t"] = calls(lambda: numba_baselines.sphere_t(o, d, (0, 0, 0), 1.0, out))
+        times = interleaved_times(work, repeat)
+        print(f"  {n:6,d} rays: " + ", ".join(
+            f"{name} {float(np.median(t)) * 1e3 / SMALL_CALLS:.3f}" for name, t in times.items()),
+            flush=True)
 
 
 if __name__ == "__main__":

@@ -64,6 +64,20 @@ def in_flight(cd: ComputeDevice) -> Iterator[None]:
         raise
 
 
+def read_back_all(cd: ComputeDevice, outputs: list[tuple[cl.Buffer, np.ndarray]]) -> None:
+    """:func:`read_back` for every (buffer, array), waiting once: on a CPU device the maps
+    are enqueued together and waited for together (one blocking map each cost ~60 µs)."""
+    if not cd.is_cpu:
+        for buf, arr in outputs:
+            read_back(cd, buf, arr)
+        return
+    maps = [cl.enqueue_map_buffer(cd.queue, buf, cl.map_flags.READ, 0, arr.shape, arr.dtype,
+                                  is_blocking=False) for buf, arr in outputs]
+    cl.wait_for_events([event for _, event in maps])
+    for mapped, _ in maps:
+        mapped.base.release(cd.queue)
+
+
 def launch(cd: ComputeDevice, kernel, n_items: int, local: int, args: list,
            outputs: list[tuple[cl.Buffer, np.ndarray]]) -> None:
     """Run ``kernel`` over ``n_items`` work-items (rounded up to work-groups of ``local``)
@@ -71,8 +85,7 @@ def launch(cd: ComputeDevice, kernel, n_items: int, local: int, args: list,
     :func:`in_flight`."""
     with in_flight(cd):
         kernel(cd.queue, (global_size(n_items, local),), (local,), *args)
-        for buf, arr in outputs:
-            read_back(cd, buf, arr)
+        read_back_all(cd, outputs)
 
 
 def global_size(n: int, local: int = 64) -> int:

@@ -8,9 +8,11 @@ nothing depends on the driver's ``-I`` handling or on the files being on a real 
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import re
+import time
 from importlib import resources
 from importlib.resources.abc import Traversable
 from pathlib import Path
@@ -20,14 +22,21 @@ PRECISIONS = ("float32", "float64")
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
 
 
+@functools.lru_cache(maxsize=1)
+def _fixed_dirs() -> tuple[tuple[str, Traversable], ...]:
+    """The installed package's and the checkout's kernel folders: the same for the whole
+    process, and finding them costs a quarter of a millisecond (every query asks)."""
+    return (("installed package", resources.files("pyrt") / "kernels"),
+            ("checkout", Path(__file__).resolve().parent.parent / "kernels"))
+
+
 def candidate_dirs() -> list[tuple[str, Traversable]]:
     """The places searched for kernels, in order, with a label for error messages."""
     out: list[tuple[str, Traversable]] = []
     env = os.environ.get("PYRT_KERNEL_DIR")
     if env:
         out.append(("PYRT_KERNEL_DIR", Path(env)))
-    out.append(("installed package", resources.files("pyrt") / "kernels"))
-    out.append(("checkout", Path(__file__).resolve().parent.parent / "kernels"))
+    out.extend(_fixed_dirs())
     return out
 
 
@@ -70,10 +79,26 @@ def _expand(root: Traversable, name: str, seen: set[str], out: list[str]) -> Non
 _assembled: dict = {}
 
 
+SIGNATURE_SECONDS = 0.5
+_signatures: dict[str, tuple[float, tuple]] = {}
+
+
 def _signature(root: Traversable) -> tuple:
     """Names, sizes and modification times of the kernel files: a changed file (kernel
     development) invalidates the assembled text; reading them all again costs milliseconds
-    per query, which small batches would feel."""
+    per query, which small batches would feel. Looked at most every SIGNATURE_SECONDS per
+    folder (the look itself, ~50 stat calls, cost 0.15 ms of a 1,000-ray query's 1 ms), so an
+    edited kernel is picked up within that time."""
+    now = time.monotonic()
+    seen = _signatures.get(str(root))
+    if seen is not None and now - seen[0] < SIGNATURE_SECONDS:
+        return seen[1]
+    sig = _read_signature(root)
+    _signatures[str(root)] = (now, sig)
+    return sig
+
+
+def _read_signature(root: Traversable) -> tuple:
     try:
         entries = []
         for folder in (os.fspath(root), os.path.join(os.fspath(root), "common")):
@@ -112,5 +137,14 @@ def build_options(precision: str) -> list[str]:
     return ["-D", f"PYRT_REAL_DOUBLE={1 if precision == 'float64' else 0}"]
 
 
+_digests: dict[str, str] = {}
+
+
 def source_digest(text: str) -> str:
-    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+    """SHA-256 of a program text, remembered: get_program asks for it on every query, and
+    assemble hands back the same text object, so the lookup is by identity."""
+    digest = _digests.get(text)
+    if digest is None:
+        digest = hashlib.sha256(text.encode("utf-8")).hexdigest()
+        _digests[text] = digest
+    return digest

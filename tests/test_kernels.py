@@ -2,6 +2,7 @@
 precisions, cached in memory and on disk, and build failures reported in full."""
 
 import os
+import shutil
 import subprocess
 import sys
 import textwrap
@@ -47,6 +48,21 @@ def test_assembled_source_inlines_headers_once_with_line_markers():
     assert '#line 1 "common/real.h"' in src
     assert '#line 1 "transform.cl"' in src
     assert "#include" not in src
+
+
+def test_an_edited_kernel_file_is_picked_up(monkeypatch, tmp_path):
+    """assemble() remembers program texts; a kernel file changed on disk (kernel development)
+    is seen once the folder is looked at again (at most SIGNATURE_SECONDS later)."""
+    shutil.copytree(CHECKOUT_KERNELS, tmp_path / "kernels")
+    monkeypatch.setenv("PYRT_KERNEL_DIR", str(tmp_path / "kernels"))
+    before = kernel_source.assemble("transform")
+    assert kernel_source.assemble("transform") is before  # remembered, not re-read
+    path = tmp_path / "kernels" / "transform.cl"
+    path.write_text(path.read_text() + "\n/* edited */\n")
+    monkeypatch.setattr(kernel_source, "SIGNATURE_SECONDS", 0.0)
+    after = kernel_source.assemble("transform")
+    assert "/* edited */" in after and "/* edited */" not in before
+    assert kernel_source.source_digest(after) != kernel_source.source_digest(before)
 
 
 def test_kernel_dir_precedence_and_error(monkeypatch, tmp_path):
