@@ -154,8 +154,7 @@ def streaming(o, d, ids_only: bool = False):
         out_bufs = [buffers.output_buffer(cd, a) for a in outs]
         kernel(cd.queue, (buffers.global_size(-(-n // lanes), queries.LOCAL_SIZE),),
                (queries.LOCAL_SIZE,), *ins, *out_bufs, np.uint64(n))
-        for buf, arr in zip(out_bufs, outs):
-            buffers.read_back(cd, buf, arr)
+        buffers.read_back_all(cd, list(zip(out_bufs, outs)))
     return run
 
 

@@ -42,13 +42,7 @@ def inout_buffer(cd: ComputeDevice, array: np.ndarray) -> cl.Buffer:
 
 def read_back(cd: ComputeDevice, buf: cl.Buffer, array: np.ndarray) -> None:
     """Make the kernel's writes to ``buf`` visible in ``array`` (blocking)."""
-    if cd.is_cpu:
-        mapped, _ = cl.enqueue_map_buffer(
-            cd.queue, buf, cl.map_flags.READ, 0, array.shape, array.dtype, is_blocking=True
-        )
-        mapped.base.release(cd.queue)
-    else:
-        cl.enqueue_copy(cd.queue, array, buf, is_blocking=True)
+    read_back_all(cd, [(buf, array)])
 
 
 @contextmanager
@@ -65,11 +59,12 @@ def in_flight(cd: ComputeDevice) -> Iterator[None]:
 
 
 def read_back_all(cd: ComputeDevice, outputs: list[tuple[cl.Buffer, np.ndarray]]) -> None:
-    """:func:`read_back` for every (buffer, array), waiting once: on a CPU device the maps
-    are enqueued together and waited for together (one blocking map each cost ~60 µs)."""
+    """Make the kernel's writes to each (buffer, array) of ``outputs`` visible in the array
+    (blocking). On a CPU device the buffers wrap the arrays: their maps are enqueued together
+    and waited for once (a blocking map each cost ~60 µs); elsewhere, blocking copies."""
     if not cd.is_cpu:
         for buf, arr in outputs:
-            read_back(cd, buf, arr)
+            cl.enqueue_copy(cd.queue, arr, buf, is_blocking=True)
         return
     maps = [cl.enqueue_map_buffer(cd.queue, buf, cl.map_flags.READ, 0, arr.shape, arr.dtype,
                                   is_blocking=False) for buf, arr in outputs]
