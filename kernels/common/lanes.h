@@ -186,7 +186,9 @@ PYRT_FN vec3 pyrt_load3_rows(__global const real *p, size_t row)
     if (row == 0)
         return pyrt_load3_block(p);
     real4l x4[PYRT_TILE_ROWS], y4[PYRT_TILE_ROWS], z4[PYRT_TILE_ROWS];
-    for (int r = 0; r < PYRT_TILE_ROWS; r++) {
+    /* unrolled: a loop kept the rows in stack arrays, joined by loads that stalled on the
+     * narrower stores before them */
+    _Pragma("unroll") for (int r = 0; r < PYRT_TILE_ROWS; r++) {
         real8l a = *(__global const real8u *)(p + 3 * r * row);
         real4l b = *(__global const real4u *)(p + 3 * r * row + 8);
         real8l bb = __builtin_shufflevector(b, b, 0, 1, 2, 3, 0, 1, 2, 3);
@@ -213,7 +215,7 @@ PYRT_FN realv pyrt_load_rows_1(__global const real *p, size_t row)
     if (row == 0)
         return pyrt_load_block(p);
     real4l q[PYRT_TILE_ROWS];
-    for (int r = 0; r < PYRT_TILE_ROWS; r++)
+    _Pragma("unroll") for (int r = 0; r < PYRT_TILE_ROWS; r++)
         q[r] = *(__global const real4u *)(p + r * row);
     return PYRT_JOIN(q);
 }
