@@ -15,8 +15,9 @@
  *  5. depressed (x = y − c3/4): y⁴ + p·y² + q·y + rr;
  *  6. the largest real root m of the resolvent m³ + p·m² + (p²/4 − rr)·m − q²/8 (trigonometric
  *     or Cardano form), polished by one Newton step kept only where |F| decreases;
- *  7. s = √(2m), u = p/2 + m, v = q/(2s) or ±√(u² − rr), whichever has the smaller backward
- *     error; β1 = u − v, β2 = u + v, the smaller one replaced by rr/the larger;
+ *  7. s = √(2m), u = p/2 + m, v = q/(2s) or ±√(u² − rr), whichever moves the quartic less
+ *     (the absolute backward error, not the reference's relative one: see torus_roots);
+ *     β1 = u − v, β2 = u + v, the smaller one replaced by rr/the larger;
  *  8. y² + s·y + β1 = 0 and y² − s·y + β2 = 0 by the cancellation-free quadratic;
  *  9. one Newton step per root on f = g·h (the factored quartic,
  *     §5: g = (ρ − R)² + y² − r²,
@@ -249,9 +250,14 @@ PYRT_FN bool torus_roots(pyrt_local_ray lr, __global const wide *prm, torus_fram
     realv u = R(0.5) * p + m;
     realv v1 = s > R(0.0) ? q / (R(2.0) * s) : (realv)R(0.0);
     realv v2 = pyrt_copysign(pyrt_sqrt(pyrt_max(u * u - rr, (realv)R(0.0))), q);
-    realv e1 = pyrt_fabs(u * u - v1 * v1 - rr) * pyrt_fabs(q);
-    realv e2 = pyrt_fabs(R(2.0) * s * v2 - q) * pyrt_fabs(rr);
-    realv v = s > R(0.0) && e1 <= e2 ? v1 : v2;
+    /* what each choice leaves unmatched: v1 the constant term, by e1, v2 the linear one, by
+     * e2 (a change of e2·y at a root y ~ Y, Y² ~ |u| + |v|, β's size). Compared as they move
+     * the polynomial, not relative to rr and q: horizontal rays have q = 0 up to rounding
+     * (their root set is symmetric), where e2/|q| is huge even for the right v2 and q/(2s)
+     * (s ≈ 0 too) is noise. */
+    realv e1 = pyrt_fabs(u * u - v1 * v1 - rr);
+    realv e2 = pyrt_fabs(R(2.0) * s * v2 - q);
+    realv v = s > R(0.0) && e1 * e1 <= e2 * e2 * (pyrt_fabs(u) + pyrt_fabs(v2)) ? v1 : v2;
     realv beta1 = u - v, beta2 = u + v;
     /* the smaller of the two from the larger (β1·β2 = rr): one division */
     maskv first_small = pyrt_fabs(beta1) < pyrt_fabs(beta2);

@@ -127,6 +127,13 @@ HARD = [
     ((0.0, 0.0, -1.0e5), (0.0, 0.0, 2.0), 0.0, (1.0e5 - 1.25) / 2, 4),
     # origin on the surface (outer equator), leaving it inward: the next crossing is at 0.5
     ((1.25, 0.0, 0.0), (-1.0, 0.0, 0.0), 1e-3, 0.5, 3),
+    # horizontal rays (q = 0 up to rounding, a symmetric root set) through the outer tube
+    # only, missed in float64 (1.105…) and float32 (1.147…) while Ferrari chose v by the
+    # reference's relative backward error: z = ±√(ρ² − x²), ρ = 1 + √(r² − y²)
+    ((1.105105105105105, 0.1, -5.0), (0.0, 0.0, 1.0), 0.0,
+     5.0 - np.sqrt((1.0 + np.sqrt(0.0525)) ** 2 - 1.105105105105105 ** 2), 2),
+    ((1.1471471471471473, 0.1, -5.0), (0.0, 0.0, 1.0), 0.0,
+     5.0 - np.sqrt((1.0 + np.sqrt(0.0525)) ** 2 - 1.1471471471471473 ** 2), 2),
 ]
 
 
@@ -148,6 +155,58 @@ def test_hard_rays(case, dtype, cd):
         np.testing.assert_allclose(hits.t_hit[0], ref_t[0], rtol=tol)
         np.testing.assert_allclose(hits.t_hit[0], t_want, rtol=max(tol, 1e-9))
     assert count[0] == n_want
+
+
+@pytest.mark.parametrize("heading", [(0.0, 1.0), (0.6, 0.8)], ids=["along-z", "oblique"])
+@pytest.mark.parametrize("height", [0.0, 0.1, -0.2])
+def test_horizontal_rays_meet_the_tube_where_the_closed_form_says(heading, height, dtype, cd):
+    """Rays with d·y = 0 (every middle image row of a camera level with the ring) make a
+    symmetric root set, so the depressed quartic's q is 0 up to rounding: the case where a
+    relative backward-error choice in Ferrari picked the noisy q/(2s) and lost hits. Along the
+    ray, ρ² = b² + (t − 5)² (b: the offset from the axis), so the crossings are
+    t = 5 ± √(ρ² − b²) for ρ = R ± √(r² − y²)."""
+    scene = pyrt.Scene()
+    scene.add_torus(1.0, 0.25)
+    d = np.array([heading[0], 0.0, heading[1]])
+    side = np.array([heading[1], 0.0, -heading[0]])  # horizontal, perpendicular to d
+    b = np.linspace(-1.3, 1.3, 521)
+    o = b[:, None] * side + [0.0, height, 0.0] - 5.0 * d
+    half = np.sqrt(0.25**2 - height**2)
+    outer, inner = 1.0 + half, 1.0 - half
+    # leave out rays within 1e-4 of tangency (their hit/miss is conditioned like √eps)
+    keep = (np.abs(np.abs(b) - outer) > 1e-4) & (np.abs(np.abs(b) - inner) > 1e-4)
+    o, b = o[keep], b[keep]
+    dirs = np.broadcast_to(d, o.shape)
+    hits = scene.cast_rays(origins=o, directions=dirs, dtype=dtype, device=cd)
+    count = scene.count_intersections(origins=o, directions=dirs, dtype=dtype, device=cd)
+    meets = np.abs(b) < outer
+    want_t = np.where(meets, 5.0 - np.sqrt(np.maximum(outer**2 - b**2, 0.0)), np.inf)
+    want_n = 2 * meets + 2 * (np.abs(b) < inner)
+    np.testing.assert_array_equal(hits.hit, meets)
+    np.testing.assert_array_equal(count, want_n)
+    tol = 2e-6 if dtype == np.float32 else 1e-12
+    np.testing.assert_allclose(hits.t_hit[meets], want_t[meets], rtol=tol)
+
+
+@pytest.mark.parametrize("azimuth", [0.0, 0.7])
+def test_vertical_rays_meet_the_tube_where_the_closed_form_says(azimuth, dtype, cd):
+    """Rays parallel to the axis: ρ = |b| stays fixed, so (|b| − R)² + y² = r² is a quadratic
+    in y twice over, a biquadratic (q = 0) again: the old choice of v lost 7-9 % of these hits
+    in both precisions. Crossings at y = ±√(r² − (|b| − R)²), t = 5 − y for the first."""
+    scene = pyrt.Scene()
+    scene.add_torus(1.0, 0.25)
+    b = np.linspace(-1.3, 1.3, 1001)
+    b = b[np.abs(np.abs(np.abs(b) - 1.0) - 0.25) > 1e-4]  # not within 1e-4 of tangency
+    o = np.stack([b * np.cos(azimuth), np.full_like(b, 5.0), b * np.sin(azimuth)], 1)
+    d = np.broadcast_to([0.0, -1.0, 0.0], o.shape)
+    hits = scene.cast_rays(origins=o, directions=d, dtype=dtype, device=cd)
+    count = scene.count_intersections(origins=o, directions=d, dtype=dtype, device=cd)
+    meets = np.abs(np.abs(b) - 1.0) < 0.25
+    np.testing.assert_array_equal(hits.hit, meets)
+    np.testing.assert_array_equal(count, 2 * meets)
+    want = 5.0 - np.sqrt(0.25**2 - (np.abs(b[meets]) - 1.0) ** 2)
+    tol = 1e-6 if dtype == np.float32 else 1e-12
+    np.testing.assert_allclose(hits.t_hit[meets], want, rtol=tol)
 
 
 def test_the_celeritas_toroid_case(dtype, cd):
