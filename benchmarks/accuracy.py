@@ -41,10 +41,12 @@ def error_stats(scene, o, d, dtype, rel: float, same_count: bool = False) -> dic
     ng = h.primitive_normals[both].astype(float)
     ang = np.arctan2(np.linalg.norm(np.cross(ng, n[both]), axis=1),
                      np.einsum("ij,ij->i", ng, n[both]))
-    q = np.quantile(err, [0.5, 0.999, 1.0])
+    # no hit in common (rays that all miss): NaN statistics, not an error
+    q = np.quantile(err, [0.5, 0.999, 1.0]) if err.size else np.full(3, np.nan)
     return {"kept": float(ok.mean()), "wrong": int(np.sum(h.geometry_ids[ok] != g[ok])),
             "t_median": q[0], "t_999": q[1], "t_max": q[2],
-            "normal_999": float(np.quantile(ang, 0.999)), "hits": int(both.sum())}
+            "normal_999": float(np.quantile(ang, 0.999)) if ang.size else np.nan,
+            "hits": int(both.sum())}
 
 
 def main(argv=None) -> None:
