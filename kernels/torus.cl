@@ -252,9 +252,9 @@ PYRT_FN bool torus_roots(pyrt_local_ray lr, __global const wide *prm, torus_fram
     realv v2 = pyrt_copysign(pyrt_sqrt(pyrt_max(u * u - rr, (realv)R(0.0))), q);
     /* what each choice leaves unmatched: v1 the constant term, by e1, v2 the linear one, by
      * e2 (a change of e2·y at a root y ~ Y, Y² ~ |u| + |v|, β's size). Compared as they move
-     * the polynomial, not relative to rr and q: horizontal rays have q = 0 up to rounding
-     * (their root set is symmetric), where e2/|q| is huge even for the right v2 and q/(2s)
-     * (s ≈ 0 too) is noise. */
+     * the polynomial, not relative to rr and q: rays parallel to the ring's plane or to the
+     * axis have q = 0 up to rounding (their root set is symmetric), where e2/|q| is huge even
+     * for the right v2 and q/(2s) (s ≈ 0 too) is noise. */
     realv e1 = pyrt_fabs(u * u - v1 * v1 - rr);
     realv e2 = pyrt_fabs(R(2.0) * s * v2 - q);
     realv v = s > R(0.0) && e1 * e1 <= e2 * e2 * (pyrt_fabs(u) + pyrt_fabs(v2)) ? v1 : v2;
