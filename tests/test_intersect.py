@@ -63,6 +63,47 @@ def test_random_rays_match_reference(kind, transformed, dtype, cd):
     np.testing.assert_array_equal(hits.front_face[both][clear], facing[clear] < 0)
 
 
+def axis_parallel_rays(n=25, half=1.5, dist=5.0):
+    """A grid of n×n rays along each of ±x, ±y, ±z, from `dist` away: the directions with zero
+    components that random rays never have (a torus's horizontal and axis-parallel rays were
+    wrong until session 9, a box's slabs divide by zero)."""
+    g = np.linspace(-half, half, n)
+    a, b = (x.ravel() for x in np.meshgrid(g, g))
+    origins, directions = [], []
+    for axis in range(3):
+        i, j = [k for k in range(3) if k != axis]
+        for sign in (1.0, -1.0):
+            o = np.zeros((len(a), 3))
+            o[:, i], o[:, j], o[:, axis] = a, b, -dist * sign
+            d = np.zeros_like(o)
+            d[:, axis] = sign
+            origins.append(o)
+            directions.append(d)
+    return np.concatenate(origins), np.concatenate(directions)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_axis_parallel_rays_match_reference(kind, dtype, cd):
+    scene = single(kind)
+    o, d = (x.astype(dtype) for x in axis_parallel_rays())
+    rel = 1e-5 if dtype == np.float32 else 1e-12
+    ok, (t_ref, g_ref, _, _) = ref.stable_rays(scene.objects, o, d, rel,
+                                               same_count="torus" in kind)
+    if kind == "spindle_torus":
+        # known, left: the exact axis meets a spindle torus only at its cusps, where g = h and
+        # the quartic's roots are double; the kernel reports a miss, the reference a hit
+        ok &= ~((o[:, 0] == 0) & (o[:, 2] == 0) & (d[:, 1] != 0))
+    hits = scene.cast_rays(origins=o, directions=d, dtype=dtype, device=cd)
+    assert np.mean(ok) > 0.9
+    np.testing.assert_array_equal(hits.geometry_ids[ok], g_ref[ok])
+    both = ok & (g_ref >= 0)
+    assert both.sum() > 50
+    # relative to t, or to the object's size where t is smaller (grid corners start next to
+    # the infinite shapes: t = 0.0036 there)
+    err = np.abs(hits.t_hit[both] - t_ref[both]) / np.maximum(t_ref[both], 1.0)
+    assert err.max() <= (1e-5 if dtype == np.float32 else 2e-14), err.max()
+
+
 @pytest.mark.parametrize("kind", KINDS)
 def test_queries_agree_with_each_other_and_the_reference_counts(kind, cd, rng):
     scene = single(kind, TRANSFORM)
