@@ -40,13 +40,28 @@ def _spread(v: np.ndarray) -> np.ndarray:
     return v
 
 
-def morton_codes(points: np.ndarray) -> np.ndarray:
-    lo = points.min(axis=0)
-    extent = np.maximum(points.max(axis=0) - lo, 1e-300)
-    q = np.clip((points - lo) / extent * ((1 << _BITS) - 1), 0, (1 << _BITS) - 1)
-    q = q.astype(np.uint64)
-    return (_spread(q[:, 0]) << np.uint64(2)) | (_spread(q[:, 1]) << np.uint64(1)) | _spread(
-        q[:, 2])
+# _spread of every 11-bit value: a 21-bit coordinate spreads as two table lookups (5 shifts and
+# masks each on the whole array took 3x longer)
+_SPREAD_11 = _spread(np.arange(1 << 11, dtype=np.uint64))
+
+
+def _spread21(v: np.ndarray) -> np.ndarray:
+    """_spread for v < 2**21 (uint64), by table."""
+    return _SPREAD_11[v & np.uint64(0x7FF)] | (_SPREAD_11[v >> np.uint64(11)] << np.uint64(33))
+
+
+def morton_codes(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """63-bit Morton codes of the centres of the boxes ``lo``, ``hi`` (F, 3) float64, on a grid
+    over the centres' bounding box."""
+    c = (lo + hi).T.copy()  # twice the centres (the same codes once normalised), axis-major:
+    # reductions and casts along a contiguous row, not down a strided column (10x faster)
+    c_lo = c.min(axis=1)
+    extent = np.maximum(c.max(axis=1) - c_lo, 1e-300)
+    c -= c_lo[:, None]
+    c *= (((1 << _BITS) - 1) / extent)[:, None]
+    np.clip(c, 0, (1 << _BITS) - 1, out=c)
+    q = c.astype(np.uint64)
+    return (_spread21(q[0]) << np.uint64(2)) | (_spread21(q[1]) << np.uint64(1)) | _spread21(q[2])
 
 
 def _highest_bit(x: np.ndarray) -> np.ndarray:
@@ -61,8 +76,8 @@ def build(triangles: np.ndarray) -> BVH:
     """The BVH of ``triangles`` (F, 3, 3) float (F ≥ 1); boxes in float64."""
     tri = np.asarray(triangles)
     # elementwise over the 3 vertices: a reduction over the middle axis is 10x slower
-    tri_lo = np.minimum(np.minimum(tri[:, 0], tri[:, 1]), tri[:, 2]).astype(np.float64)
-    tri_hi = np.maximum(np.maximum(tri[:, 0], tri[:, 1]), tri[:, 2]).astype(np.float64)
+    tri_lo = np.asarray(np.minimum(np.minimum(tri[:, 0], tri[:, 1]), tri[:, 2]), np.float64)
+    tri_hi = np.asarray(np.maximum(np.maximum(tri[:, 0], tri[:, 1]), tri[:, 2]), np.float64)
     return build_boxes(tri_lo, tri_hi)
 
 
@@ -71,88 +86,84 @@ def build_boxes(lo: np.ndarray, hi: np.ndarray, leaf_size: int = LEAF_SIZE) -> B
     codes of the box centres."""
     lo, hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)
     n = len(lo)
-    codes = morton_codes((lo + hi) * 0.5)
+    codes = morton_codes(lo, hi)
     order = np.argsort(codes, kind="stable")
     codes = codes[order]
-    lo, hi = lo[order], hi[order]
+    lo, hi = np.take(lo, order, axis=0), np.take(hi, order, axis=0)
+    levels = _split_levels(codes, leaf_size)
+    node, box = _number_depth_first(levels)
+    # leaf boxes: the leaves' ranges tile [0, n) in start order
+    leaf_ids, leaf_start, leaf_stop = (np.concatenate([lv[j][~lv[2]] for lv in levels])
+                                       for j in (3, 0, 1))
+    node[leaf_ids, 0] = leaf_start
+    node[leaf_ids, 1] = leaf_start - leaf_stop  # −count
+    by_start = np.argsort(leaf_start)
+    cuts = leaf_start[by_start]
+    box[leaf_ids[by_start], :3] = np.minimum.reduceat(lo, cuts, axis=0)
+    box[leaf_ids[by_start], 3:] = np.maximum.reduceat(hi, cuts, axis=0)
+    for start, stop, inner, ids in reversed(levels[:-1]):  # deepest level first
+        parent = ids[inner]
+        a, b = node[parent, 0], node[parent, 1]
+        box[parent, :3] = np.minimum(box[a, :3], box[b, :3])
+        box[parent, 3:] = np.maximum(box[a, 3:], box[b, 3:])
+    return BVH(box, node.astype(np.int32), order, len(levels))
 
-    # top-down, one level at a time: every node is a range [start, stop) of sorted items
-    starts, stops = [np.array([0])], [np.array([n])]
-    level_start, level_stop, level_id = starts[0], stops[0], np.array([0])
-    count = 1
-    inner_levels = []
+
+def _split_levels(codes: np.ndarray, leaf_size: int) -> list:
+    """The tree top-down, one level at a time: per level the nodes' item ranges [start, stop)
+    of the sorted ``codes``, in start order, and which of them are inner (more than
+    ``leaf_size`` items). An inner node splits where the highest bit differing between its
+    first and last codes flips (its middle if they are equal); its two children are adjacent
+    in the next level, which keeps that level in start order too."""
+    levels = []
+    start, stop = np.array([0]), np.array([len(codes)])
     while True:
-        size = level_stop - level_start
-        inner = size > leaf_size
+        inner = stop - start > leaf_size
+        levels.append([start, stop, inner])
         if not inner.any():
-            break
-        s, e, ids = level_start[inner], level_stop[inner], level_id[inner]
+            return levels
+        s, e = start[inner], stop[inner]
         first, last = codes[s], codes[e - 1]
         same = first == last
         diff = np.where(same, np.uint64(1), first ^ last)
         bit = _highest_bit(diff).astype(np.uint64)
         probe = ((first >> bit) | np.uint64(1)) << bit
+        # the probes ascend with the ranges, which numpy's search uses (3x faster)
         split = np.searchsorted(codes, probe, side="left")
         split = np.where(same, (s + e) // 2, np.clip(split, s + 1, e - 1))
-        m = len(s)
-        left = count + np.arange(m) * 2
-        right = left + 1
-        count += 2 * m
-        inner_levels.append((ids, left, right))
-        level_start = np.concatenate([s, split])
-        level_stop = np.concatenate([split, e])
-        level_id = np.concatenate([left, right])
-        starts.append(level_start)
-        stops.append(level_stop)
-    all_ids = np.concatenate([np.array([0])] +
-                             [np.concatenate([lv[1], lv[2]]) for lv in inner_levels])
-    all_start = np.concatenate(starts)
-    all_stop = np.concatenate(stops)
-    node = np.zeros((count, 2), np.int64)
-    box = np.empty((count, 6))
-    is_leaf = np.ones(count, bool)
-    for ids, left, right in inner_levels:
-        is_leaf[ids] = False
-        node[ids, 0] = left
-        node[ids, 1] = right
-    start_of = np.empty(count, np.int64)
-    stop_of = np.empty(count, np.int64)
-    start_of[all_ids] = all_start
-    stop_of[all_ids] = all_stop
-    leaves = np.flatnonzero(is_leaf)
-    node[leaves, 0] = start_of[leaves]
-    node[leaves, 1] = start_of[leaves] - stop_of[leaves]  # −count
-    # leaf boxes: the leaves' ranges tile [0, n) in start order
-    by_start = leaves[np.argsort(start_of[leaves], kind="stable")]
-    cuts = start_of[by_start]
-    box[by_start, :3] = np.minimum.reduceat(lo, cuts, axis=0)
-    box[by_start, 3:] = np.maximum.reduceat(hi, cuts, axis=0)
-    for ids, left, right in reversed(inner_levels):  # deepest level first
-        box[ids, :3] = np.minimum(box[left, :3], box[right, :3])
-        box[ids, 3:] = np.maximum(box[left, 3:], box[right, 3:])
-    box, node = _depth_first(box, node, is_leaf, start_of, stop_of)
-    return BVH(box, node.astype(np.int32), order, len(inner_levels) + 1)
+        start = np.stack([s, split], 1).ravel()
+        stop = np.stack([split, e], 1).ravel()
 
 
-def _depth_first(box, node, is_leaf, start_of, stop_of):
-    """The nodes renumbered so that sibling pairs lie in the depth-first order of their
-    parents (a pair stays adjacent: the walk reads both children from one cache line), so that
-    a walk down the tree reads nearby records, not one level's nodes spread over the whole
-    array as levels built breadth-first leave them (icosphere sub 8: +38 % closest hits for
-    +15 % build time)."""
-    inner = np.flatnonzero(~is_leaf)
-    # pre-order of the parents: by range start, the larger (enclosing) range first
-    parents = inner[np.lexsort((-stop_of[inner], start_of[inner]))]
-    new = np.empty(len(node), np.int64)
-    new[0] = 0
-    j = np.arange(len(parents))
-    new[node[parents, 0]] = 1 + 2 * j
-    new[node[parents, 1]] = 2 + 2 * j
-    out_node = np.empty_like(node)
-    out_box = np.empty_like(box)
-    out_node[new] = node
-    out_box[new] = box
-    moved = ~is_leaf
-    out_node[new[moved], 0] = new[node[moved, 0]]
-    out_node[new[moved], 1] = new[node[moved, 1]]
-    return out_box, out_node
+def _number_depth_first(levels: list):
+    """Node ids for ``levels`` (appended to each level's entry), and the node and box arrays
+    they index, children filled in: the root is 0 and the children of the inner node that
+    comes r-th in pre-order are 1 + 2r and 2 + 2r. Sibling pairs stay adjacent (the walk
+    reads both children from one cache line) and lie in the depth-first order of their
+    parents, so that a walk down the tree reads nearby records, not one level's nodes spread
+    over the whole array as a breadth-first numbering leaves them (icosphere sub 8: +38 %
+    closest hits). A node's pre-order rank is its parent's + 1, plus for a right child the
+    inner nodes under its left sibling, counted bottom-up first."""
+    inner_below = None  # per node of the level below: inner nodes in its subtree
+    counts = []
+    for start, stop, inner in reversed(levels):
+        c = inner.astype(np.int64)
+        if inner_below is not None:
+            c[inner] += inner_below[0::2] + inner_below[1::2]
+        counts.append(c)
+        inner_below = c
+    counts.reverse()
+    total = 1 + 2 * int(counts[0][0])
+    node = np.empty((total, 2), np.int64)
+    box = np.empty((total, 6))
+    levels[0].append(np.array([0]))
+    rank = np.zeros(int(levels[0][2][0]), np.int64)  # the root's, if it is inner
+    for k in range(len(levels) - 1):
+        inner, ids = levels[k][2], levels[k][3]
+        child_ids = np.stack([1 + 2 * rank, 2 + 2 * rank], 1).ravel()
+        levels[k + 1].append(child_ids)
+        node[ids[inner], 0] = child_ids[0::2]
+        node[ids[inner], 1] = child_ids[1::2]
+        child_rank = np.stack([rank + 1, rank + 1 + counts[k + 1][0::2]], 1).ravel()
+        rank = child_rank[levels[k + 1][2]]
+    return node, box

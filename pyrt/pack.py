@@ -119,9 +119,11 @@ def _object_bound(obj: Geometry) -> tuple[np.ndarray, float] | None:
             return np.zeros(3), 0.0
         used = np.zeros(len(p["vertices"]), bool)
         used[p["faces"].reshape(-1)] = True  # a mask, not np.unique: no sort of 3F indices
-        v = p["vertices"][used]
-        c = (v.min(axis=0) + v.max(axis=0)) / 2
-        return c, float(np.sqrt(((v - c) ** 2).sum(axis=1).max()))
+        v = np.ascontiguousarray(p["vertices"][used].T)  # axis-major: row reductions
+        c = (v.min(axis=1) + v.max(axis=1)) / 2
+        v -= c[:, None]
+        v *= v
+        return c, float(np.sqrt((v[0] + v[1] + v[2]).max()))
     return None
 
 
