@@ -309,6 +309,9 @@ PYRT_FN pyrt_local_ray pyrt_object_ray(wvec3 ow, wvec3 dw, __global const wide *
     /* planes are met in world space (plane.cl) */
     bool recentre = PYRT_RECENTRED(type);
     bool xf = (flags & PYRT_FLAG_TRANSFORM) != 0 && type != PYRT_PLANE;
+    /* a mesh in world space: the ray as it came (the BVH walk reads lr.o, lr.d only) */
+    if (real_ray && !xf && type == PYRT_MESH)
+        return pyrt_local_as_is(ow, dw);
 #if PYRT_REAL_DOUBLE
     if (type == PYRT_INF_CONE) /* its double-double polish (infinite.cl) */
         return pyrt_local_split(ow, dw, pyrt_frame_uniform(rec), xf);
@@ -441,9 +444,9 @@ PYRT_FN void pyrt_offer(pyrt_best *b, realv t, realv tl, int k, int type, idxv p
 PYRT_FN void pyrt_offer_face(pyrt_best *b, realv t, int k, int f, vec2 bary, realv t_min,
                              __global const int *tri_face, __global const real *tri_r)
 {
-    maskv better = t > t_min && (t < b->t || (t == b->t && (idxv)k < b->k));
-    if (!pyrt_any(better || t == b->t))
+    if (!pyrt_any(t > t_min && t <= b->t)) /* NaN (no crossing) fails both */
         return;
+    maskv better = t > t_min && (t < b->t || (t == b->t && (idxv)k < b->k));
     int face = tri_face[f];
     better = better || (t > t_min && t == b->t && b->k == (idxv)k && (idxv)face < b->part);
     if (!pyrt_any(better))

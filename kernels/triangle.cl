@@ -39,6 +39,8 @@ typedef struct {
     realv sx, sy, sz;
     int uniform, ux, uy, uz;
     vec3 o_p;
+    int same_o; /* uniform, and every lane has the same origin (a camera's packet) */
+    real o0x, o0y, o0z; /* then that origin, permuted */
 } pyrt_shear;
 
 PYRT_FN pyrt_shear triangle_shear(vec3 o, vec3 d)
@@ -54,6 +56,12 @@ PYRT_FN pyrt_shear triangle_shear(vec3 o, vec3 d)
     s.uniform = (int)pyrt_reduce_min(s.kx) == s.ux && (int)pyrt_reduce_min(s.ky) == s.uy &&
                 (int)pyrt_reduce_min(s.kz) == s.uz;
     s.o_p = v3(v3_comp(o, s.kx), v3_comp(o, s.ky), v3_comp(o, s.kz));
+#if PYRT_LANES == 1
+    s.o0x = s.o_p.x, s.o0y = s.o_p.y, s.o0z = s.o_p.z;
+#else
+    s.o0x = s.o_p.x.s0, s.o0y = s.o_p.y.s0, s.o0z = s.o_p.z.s0;
+#endif
+    s.same_o = s.uniform && !pyrt_any(s.o_p.x != s.o0x || s.o_p.y != s.o0y || s.o_p.z != s.o0z);
     return s;
 }
 
@@ -73,14 +81,16 @@ PYRT_FN realv triangle_solve(pyrt_shear sh, realv ax, realv ay, realv az, realv 
     /* the paper's double-precision fallback where some lane's edge function is 0: the
      * products are exact in double, so it stays 0 only where it truly is (taken always, it
      * cost 11 % of a 1.3M-triangle mesh's closest hits) */
-    if (pyrt_any(u == R(0.0) || v == R(0.0) || w == R(0.0))) {
+    if (pyrt_any(pyrt_min(pyrt_min(pyrt_fabs(u), pyrt_fabs(v)), pyrt_fabs(w)) == R(0.0))) {
         u = pyrt_narrow(pyrt_widen(cx) * pyrt_widen(by) - pyrt_widen(cy) * pyrt_widen(bx));
         v = pyrt_narrow(pyrt_widen(ax) * pyrt_widen(cy) - pyrt_widen(ay) * pyrt_widen(cx));
         w = pyrt_narrow(pyrt_widen(bx) * pyrt_widen(ay) - pyrt_widen(by) * pyrt_widen(ax));
     }
 #endif
-    maskv outside = (u < R(0.0) || v < R(0.0) || w < R(0.0)) &&
-                    (u > R(0.0) || v > R(0.0) || w > R(0.0));
+    /* some edge function below 0 and another above: the six comparisons of the paper as two
+     * (each comparison of 16 lanes costs a pack to bytes on AVX2; 4 % of a sub 6 icosphere's
+     * instructions), and the zero test above likewise */
+    maskv outside = pyrt_min(pyrt_min(u, v), w) < R(0.0) && pyrt_max(pyrt_max(u, v), w) > R(0.0);
     if (!pyrt_any(!outside)) /* most faces of a leaf, for a packet: no division then */
         return (realv)NAN;
     realv det = u + v + w;
@@ -97,6 +107,18 @@ PYRT_FN realv triangle_intersect_at(vec3 o, pyrt_shear sh, __global const real *
                                     realv *u_out, realv *v_out)
 {
     realv sx = sh.sx, sy = sh.sy;
+    if (sh.same_o) { /* the vertices relative to the origin once, not per lane: the same
+                      * values */
+        int kx = sh.ux, ky = sh.uy, kz = sh.uz;
+        realv az = (realv)(tri[kz] - sh.o0z), bz = (realv)(tri[3 + kz] - sh.o0z),
+              cz = (realv)(tri[6 + kz] - sh.o0z);
+        realv ax = (realv)(tri[kx] - sh.o0x) - sx * az, ay = (realv)(tri[ky] - sh.o0y) - sy * az;
+        realv bx = (realv)(tri[3 + kx] - sh.o0x) - sx * bz,
+              by = (realv)(tri[3 + ky] - sh.o0y) - sy * bz;
+        realv cx = (realv)(tri[6 + kx] - sh.o0x) - sx * cz,
+              cy = (realv)(tri[6 + ky] - sh.o0y) - sy * cz;
+        return triangle_solve(sh, ax, ay, az, bx, by, bz, cx, cy, cz, u_out, v_out);
+    }
     if (sh.uniform) {
         int kx = sh.ux, ky = sh.uy, kz = sh.uz;
         realv az = (realv)tri[kz] - sh.o_p.z, bz = (realv)tri[3 + kz] - sh.o_p.z,
@@ -208,6 +230,18 @@ PYRT_FN maskv pyrt_box_hit_ordered(__global const real *b, vec3 o, vec3 inv, rea
                            t_hi, entry);
 }
 
+/* pyrt_box_hit_ordered for a packet whose lanes also share their origin (ox, oy, oz): the
+ * box's planes relative to it once, not per lane (the same values). */
+PYRT_FN maskv pyrt_box_hit_shared(__global const real *b, real ox, real oy, real oz, vec3 inv,
+                                  realv t_lo, realv t_hi, realv *entry, int nx, int ny, int nz)
+{
+    realv ax = (realv)(b[nx] - ox) * inv.x, bx = (realv)(b[3 - nx] - ox) * inv.x;
+    realv ay = (realv)(b[1 + ny] - oy) * inv.y, by = (realv)(b[4 - ny] - oy) * inv.y;
+    realv az = (realv)(b[2 + nz] - oz) * inv.z, bz = (realv)(b[5 - nz] - oz) * inv.z;
+    return pyrt_slabs_meet(pyrt_max(pyrt_max(ax, ay), az), pyrt_min(pyrt_min(bx, by), bz), t_lo,
+                           t_hi, entry);
+}
+
 /* Start loading the faces of the node at n if it is a leaf (its 9·count reals in tri_r):
  * called when some lane meets its box, so that the wait for them overlaps the rest of the
  * walk up to the leaf's visit (+9 % on icospheres of 1.3M and 82k faces). */
@@ -228,7 +262,7 @@ PYRT_FN void pyrt_prefetch_faces(__global const real *tri_r, __global const real
  * triangle range; STOP (evaluated after each leaf) ends the walk early. FACES: 1 when the
  * leaves hold faces of tri_r (prefetched), 0 for other items (a compile-time constant: a
  * run-time test cost most of the prefetch's gain). */
-#define PYRT_BVH_WALK(O, INV, ROOT, ACTIVE, T_LO, T_HI, STOP, FACES, ...)                  \
+#define PYRT_BVH_WALK(O, INV, ROOT, ACTIVE, T_LO, T_HI, STOP, FACES, ...)                   \
     {                                                                                       \
         int pyrt_stack[PYRT_BVH_STACK];                                                     \
         int pyrt_sp = 0;                                                                    \
@@ -236,7 +270,11 @@ PYRT_FN void pyrt_prefetch_faces(__global const real *tri_r, __global const real
         int pyrt_nx = pyrt_near_slab((INV).x), pyrt_ny = pyrt_near_slab((INV).y),           \
             pyrt_nz = pyrt_near_slab((INV).z);                                              \
         bool pyrt_ordered = pyrt_nx >= 0 && pyrt_ny >= 0 && pyrt_nz >= 0;                   \
-        int pyrt_cur = pyrt_any((ACTIVE) && pyrt_box_hit(pyrt_node(bvh, (ROOT)), (O), (INV),  \
+        real pyrt_ox = pyrt_lane0((O).x), pyrt_oy = pyrt_lane0((O).y),                      \
+             pyrt_oz = pyrt_lane0((O).z);                                                   \
+        bool pyrt_shared = pyrt_ordered && !pyrt_any((O).x != pyrt_ox || (O).y != pyrt_oy || \
+                                                     (O).z != pyrt_oz);                     \
+        int pyrt_cur = pyrt_any((ACTIVE) && pyrt_box_hit(pyrt_node(bvh, (ROOT)), (O), (INV), \
                                                          (T_LO), (T_HI), &pyrt_entry))      \
                            ? (ROOT) : -1;                                                   \
         while (pyrt_cur >= 0) {                                                             \
@@ -252,7 +290,16 @@ PYRT_FN void pyrt_prefetch_faces(__global const real *tri_r, __global const real
             }                                                                               \
             realv pyrt_ea, pyrt_eb;                                                         \
             maskv pyrt_ha, pyrt_hb;                                                         \
-            if (pyrt_ordered) {                                                             \
+            if (pyrt_shared) { /* a camera's packet: one origin */                          \
+                pyrt_ha = (ACTIVE) && pyrt_box_hit_shared(pyrt_node(bvh, pyrt_a), pyrt_ox,  \
+                                                          pyrt_oy, pyrt_oz, (INV), (T_LO),  \
+                                                          (T_HI), &pyrt_ea, pyrt_nx, pyrt_ny, \
+                                                          pyrt_nz);                         \
+                pyrt_hb = (ACTIVE) && pyrt_box_hit_shared(pyrt_node(bvh, pyrt_b), pyrt_ox,  \
+                                                          pyrt_oy, pyrt_oz, (INV), (T_LO),  \
+                                                          (T_HI), &pyrt_eb, pyrt_nx, pyrt_ny, \
+                                                          pyrt_nz);                         \
+            } else if (pyrt_ordered) {                                                      \
                 pyrt_ha = (ACTIVE) && pyrt_box_hit_ordered(pyrt_node(bvh, pyrt_a), (O), (INV), \
                                                            (T_LO), (T_HI), &pyrt_ea, pyrt_nx, \
                                                            pyrt_ny, pyrt_nz);               \

@@ -95,6 +95,21 @@ PYRT_FN pyrt_local_ray pyrt_local_real(wvec3 ow, wvec3 dw, pyrt_frame f)
     return lr;
 }
 
+/* pyrt_local with no transform and no shift, for a ray of reals (ow, dw): the same ray,
+ * without a round trip through wide arithmetic (16 lanes of doubles are 4 AVX2 registers a
+ * value). */
+PYRT_FN pyrt_local_ray pyrt_local_as_is(wvec3 ow, wvec3 dw)
+{
+    pyrt_local_ray lr;
+    lr.o = v3_of(ow);
+    lr.d = v3_of(dw);
+    lr.ow = ow;
+    lr.dw = dw;
+    lr.ow_lo = lr.dw_lo = w3((widev)0.0, (widev)0.0, (widev)0.0);
+    lr.t0 = (realv)R(0.0);
+    return lr;
+}
+
 /* pyrt_local with no shift and, with xf, the transformed ray as double-doubles (common/dd.h):
  * lr.ow + lr.ow_lo and lr.dw + lr.dw_lo are f's map of the world ray to about twice wide's
  * digits, for the float64 build's infinite cone (infinite.cl). */

@@ -98,6 +98,7 @@ typedef PYRT_MASK_T idxv;  /* integers carried beside realv (ids, parts) */
 #define pyrt_reduce_max(v) (v)
 #define pyrt_reduce_min(v) (v)
 #define pyrt_reduce_min_real(v) (v)
+#define pyrt_lane0(v) (v)
 #define pyrt_bits(x) PYRT_CAT(as_, PYRT_MASK_T)(x)
 #define pyrt_from_bits(b) PYRT_CAT(as_, PYRT_REAL_T)(b)
 #else
@@ -110,6 +111,7 @@ typedef PYRT_CAT(PYRT_MASK_T, PYRT_LANES) idxv;
 #define pyrt_any(m) (__builtin_reduce_or(m) != 0)
 #define pyrt_reduce_max(v) __builtin_reduce_max(v)
 #define pyrt_reduce_min(v) __builtin_reduce_min(v)
+#define pyrt_lane0(v) ((v).s0)
 #define pyrt_bits(x) PYRT_CAT(as_, PYRT_CAT(PYRT_MASK_T, PYRT_LANES))(x)
 #define pyrt_from_bits(b) PYRT_CAT(as_, PYRT_CAT(PYRT_REAL_T, PYRT_LANES))(b)
 #endif
