@@ -150,18 +150,66 @@ PYRT_FN realv torus_polish(vec3 o, vec3 d, real ra, real rt, realv x)
     }
     torus_factors(o, d, ra, rt, x, &g, &h, &gp, &hp);
     real rb = ra + rt;
-    maskv on_surface = pyrt_fabs(g) <= R(64.0) * REAL_EPS * rb * rb;
-    return on_surface && pyrt_fabs(g) <= pyrt_fabs(h) ? x : (realv)NAN;
+    real band = R(64.0) * REAL_EPS * rb * rb;
+    maskv on_surface = pyrt_fabs(g) <= band;
+    /* g's root rather than h's, or a spindle torus's cusp, where both vanish (h − g = 4Rρ is
+     * below rounding: the point is on the axis, and torus_cusp_pair kept one root of the
+     * pair) */
+    return on_surface && (pyrt_fabs(g) <= pyrt_fabs(h) || pyrt_fabs(h) <= band) ? x : (realv)NAN;
 }
 
-/* The two roots of y² + B·y + C = 0 (cancellation-free), NaN where not real and distinct. */
-PYRT_FN void torus_quadratic(realv B, realv C, realv *y1, realv *y2)
+/* The two roots of y² + B·y + C = 0 (cancellation-free), NaN where not real and distinct;
+ * *disc: the discriminant. */
+PYRT_FN void torus_quadratic(realv B, realv C, realv *y1, realv *y2, realv *disc)
 {
-    realv disc = B * B - R(4.0) * C;
-    realv q = R(-0.5) * (B + pyrt_copysign(pyrt_sqrt(pyrt_max(disc, (realv)R(0.0))), B));
-    maskv ok = disc > R(0.0) && q != R(0.0);
+    *disc = B * B - R(4.0) * C;
+    realv q = R(-0.5) * (B + pyrt_copysign(pyrt_sqrt(pyrt_max(*disc, (realv)R(0.0))), B));
+    maskv ok = *disc > R(0.0) && q != R(0.0);
     *y1 = ok ? q : (realv)NAN;
     *y2 = ok ? C / q : (realv)NAN;
+}
+
+/* A spindle (or horn) torus's cusps, where the apple g = 0 and the lemon h = 0 meet: a ray
+ * along or near the axis meets g there once and h once, close together, so one quadratic
+ * factor holds that pair as a near-double root, which rounding turns complex (float32: every
+ * ray within 2e-3·R of the axis missed; float64 within 1e-6·R) or leaves too close for the
+ * polish on g·h to tell apart. A factor whose discriminant is within CUSP_BAND·B² of 0 and
+ * across whose pair g changes sign (an odd number of g's roots: one g and one h, not a
+ * tangency of g, whose two roots or none keep the path of before) is replaced by that one
+ * root of g, found by a Newton iteration on g kept inside the bracket. */
+#if PYRT_REAL_DOUBLE
+#define PYRT_CUSP_BAND 1e-4 /* pairs 1e-2·|B| apart: one Newton step on g·h left them short */
+#else
+#define PYRT_CUSP_BAND 3.4526698e-04 /* √eps */
+#endif
+PYRT_FN void torus_cusp_pair(vec3 oe, vec3 d, real ra, real rt, realv B, realv disc, realv sh,
+                             realv *xa, realv *xb)
+{
+    maskv near = pyrt_fabs(disc) <= R(PYRT_CUSP_BAND) * B * B && B != R(0.0);
+    if (!pyrt_any(near))
+        return;
+    /* the pair lies within √band·|B|/2 of the double root −B/2 */
+    realv mid = R(-0.5) * B - sh, span = pyrt_sqrt(R(PYRT_CUSP_BAND)) * pyrt_fabs(B);
+    realv lo = mid - span, hi = mid + span;
+    realv g_lo, g_hi, h, gp, hp;
+    torus_factors(oe, d, ra, rt, lo, &g_lo, &h, &gp, &hp);
+    torus_factors(oe, d, ra, rt, hi, &g_hi, &h, &gp, &hp);
+    maskv cusp = near && ((g_lo < R(0.0) && g_hi > R(0.0)) || (g_lo > R(0.0) && g_hi < R(0.0)));
+    if (!pyrt_any(cusp))
+        return;
+    realv x = mid;
+    for (int i = 0; i < 6; i++) { /* Newton, or bisection where a step leaves the bracket */
+        realv g;
+        torus_factors(oe, d, ra, rt, x, &g, &h, &gp, &hp);
+        maskv below = (g < R(0.0)) == (g_lo < R(0.0)); /* x on lo's side of the root */
+        lo = below ? x : lo;
+        hi = below ? hi : x;
+        realv step = gp != R(0.0) ? x - g / gp : (realv)NAN;
+        realv next = step >= lo && step <= hi ? step : R(0.5) * (lo + hi);
+        x = g == R(0.0) ? x : next;
+    }
+    *xa = cusp ? x : *xa;
+    *xb = cusp ? (realv)NAN : *xb;
 }
 
 /* False where the chord oe + x·d, 0 ≤ x ≤ chord, of the bounding sphere cannot meet the tube:
@@ -265,13 +313,17 @@ PYRT_FN bool torus_roots(pyrt_local_ray lr, __global const wide *prm, torus_fram
     realv small = big != R(0.0) ? rr / big : (first_small ? beta1 : beta2);
     beta1 = first_small ? small : beta1;
     beta2 = first_small ? beta2 : small;
-    realv y0, y1, y2, y3;
-    torus_quadratic(s, beta1, &y0, &y1);
-    torus_quadratic(-s, beta2, &y2, &y3);
+    realv y0, y1, y2, y3, disc1, disc2;
+    torus_quadratic(s, beta1, &y0, &y1, &disc1);
+    torus_quadratic(-s, beta2, &y2, &y3, &disc2);
     *x0 = y0 - sh;
     *x1 = y1 - sh;
     *x2 = y2 - sh;
     *x3 = y3 - sh;
+    if (rt >= ra) { /* only spindle and horn tori have cusps */
+        torus_cusp_pair(oe, d, ra, rt, s, disc1, sh, x0, x1);
+        torus_cusp_pair(oe, d, ra, rt, -s, disc2, sh, x2, x3);
+    }
     return true;
 }
 

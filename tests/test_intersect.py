@@ -90,8 +90,9 @@ def test_axis_parallel_rays_match_reference(kind, dtype, cd):
     ok, (t_ref, g_ref, _, _) = ref.stable_rays(scene.objects, o, d, rel,
                                                same_count="torus" in kind)
     if kind == "spindle_torus":
-        # known, left: the exact axis meets a spindle torus only at its cusps, where g = h and
-        # the quartic's roots are double; the kernel reports a miss, the reference a hit
+        # the exact axis meets a spindle torus only at its cusps, where g = h and the quartic's
+        # roots are double: the reference's companion-matrix roots lose the entry there (it
+        # reports the exit); test_torus.py checks these rays against the closed form
         ok &= ~((o[:, 0] == 0) & (o[:, 2] == 0) & (d[:, 1] != 0))
     hits = scene.cast_rays(origins=o, directions=d, dtype=dtype, device=cd)
     assert np.mean(ok) > 0.9

@@ -259,6 +259,54 @@ def test_spindle_torus_has_no_inner_lemon(dtype, cd):
     np.testing.assert_allclose(lst.t_hit, [5.0 - y, 5.0 + y], rtol=2e-6)
 
 
+def spindle_axis_rays(big, small, dtype):
+    """Rays parallel to the y axis at distances 0 and 1e-12·R .. 0.3·R from it, from both
+    sides, at three azimuths, starting 5r from the ring's plane; their distances b."""
+    b = np.concatenate([[0.0], np.geomspace(1e-12, 0.3, 60)]) * big
+    rows = []
+    for azimuth in (0.0, 0.7, 2.5):
+        for sign in (1.0, -1.0):
+            o = np.stack([b * np.cos(azimuth), np.full_like(b, -5.0 * small * sign),
+                          b * np.sin(azimuth)], 1)
+            rows.append((o, np.broadcast_to([0.0, sign, 0.0], o.shape)))
+    o = np.concatenate([r[0] for r in rows]).astype(dtype)
+    d = np.concatenate([r[1] for r in rows]).astype(dtype)
+    return o, d, np.hypot(o[:, 0].astype(float), o[:, 2].astype(float))
+
+
+def check_spindle_axis_rays(big, small, dtype, cd):
+    scene = pyrt.Scene()
+    scene.add_torus(big, small)
+    o, d, b = spindle_axis_rays(big, small, dtype)
+    hits = scene.cast_rays(origins=o, directions=d, dtype=dtype, device=cd)
+    count = scene.count_intersections(origins=o, directions=d, dtype=dtype, device=cd)
+    np.testing.assert_array_equal(count, 2)
+    want = 5.0 * small - np.sqrt(small**2 - (big - b) ** 2)
+    tol = 2e-6 if dtype == np.float32 else 1e-14
+    np.testing.assert_allclose(hits.t_hit, want, rtol=tol)
+
+
+@pytest.mark.parametrize("big, small", [(0.5, 0.8), (5e3, 8e3)],
+                         ids=["R=0.5,r=0.8", "R=5e3,r=8e3"])
+def test_rays_along_and_near_a_spindle_axis_meet_the_cusps(big, small, dtype, cd):
+    """A spindle torus's axis meets its surface only at the two cusps y = ±√(r² − R²), where
+    the apple g = 0 and the lemon h = 0 touch; a ray parallel to the axis at a distance b
+    meets g at y = ±√(r² − (R − b)²) and h (not part of the surface) a little inside. That
+    pair is a near-double root of the quartic: before the cusp handling (torus_cusp_pair)
+    every ray within 2e-3·R of the axis missed in float32 and within 1e-6·R in float64, and
+    the exact axis missed in both. Closed form: 2 crossings, the first at t = 5r − y."""
+    check_spindle_axis_rays(big, small, dtype, cd)
+
+
+def test_near_horn_spindle_axis_in_float64(cd):
+    """R = 1, r = 1.001: the cusps sit at y = ±0.045, close to the centre, and float64 missed
+    the rays 3e-7..2e-6·R off the axis until the cusp band was widened to 1e-5. (In float32
+    this torus is a known limit: seen from the bounding sphere's entry its four roots along
+    the axis cluster within 4 % of their distance, the depressed quartic's constant term
+    (2.5e-7) is below its rounding, and the quartic solve returns no usable root.)"""
+    check_spindle_axis_rays(1.0, 1.001, np.float64, cd)
+
+
 def test_errata_5_2_5_non_unit_direction_and_povray_axis(dtype, cd):
     """G = ‖D‖², not 1 (ERRATA 5.2.5): the same ray with d scaled by 3 gives t / 3. The ring
     lies in the x–z plane around y, and the normal is P − Q (Q on the ring)."""
