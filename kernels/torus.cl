@@ -18,7 +18,9 @@
  *  7. s = √(2m), u = p/2 + m, v = q/(2s) or ±√(u² − rr), whichever moves the quartic less
  *     (the absolute backward error, not the reference's relative one: see torus_roots);
  *     β1 = u − v, β2 = u + v, the smaller one replaced by rr/the larger;
- *  8. y² + s·y + β1 = 0 and y² − s·y + β2 = 0 by the cancellation-free quadratic;
+ *  8. y² + s·y + β1 = 0 and y² − s·y + β2 = 0 by the cancellation-free quadratic; on a
+ *     spindle torus a near-double pair across which g changes sign (at a cusp: one root of g,
+ *     one of h) is replaced by its root of g (torus_cusp_pair);
  *  9. one Newton step per root on f = g·h (the factored quartic,
  *     §5: g = (ρ − R)² + y² − r²,
  *     h = (ρ + R)² + y² − r²), a step rejected if it moves more than r/2.
