@@ -156,8 +156,9 @@ PYRT_FN realv torus_polish(vec3 o, vec3 d, real ra, real rt, realv x)
     maskv on_surface = pyrt_fabs(g) <= band;
     /* g's root rather than h's, or a spindle torus's cusp, where both vanish (h − g = 4Rρ is
      * below rounding: the point is on the axis, and torus_cusp_pair kept one root of the
-     * pair) */
-    return on_surface && (pyrt_fabs(g) <= pyrt_fabs(h) || pyrt_fabs(h) <= band) ? x : (realv)NAN;
+     * pair; a horn torus's centre, where h vanishes too, is a tangency, not a cusp) */
+    maskv cusp = PYRT_MASK(rt > ra) && pyrt_fabs(h) <= band;
+    return on_surface && (pyrt_fabs(g) <= pyrt_fabs(h) || cusp) ? x : (realv)NAN;
 }
 
 /* The two roots of y² + B·y + C = 0 (cancellation-free), NaN where not real and distinct;
@@ -171,7 +172,7 @@ PYRT_FN void torus_quadratic(realv B, realv C, realv *y1, realv *y2, realv *disc
     *y2 = ok ? C / q : (realv)NAN;
 }
 
-/* A spindle (or horn) torus's cusps, where the apple g = 0 and the lemon h = 0 meet: a ray
+/* A spindle torus's cusps, where the apple g = 0 and the lemon h = 0 meet: a ray
  * along or near the axis meets g there once and h once, close together, so one quadratic
  * factor holds that pair as a near-double root, which rounding turns complex (float32: every
  * ray within 2e-3·R of the axis missed; float64 within 1e-6·R) or leaves too close for the
@@ -322,7 +323,7 @@ PYRT_FN bool torus_roots(pyrt_local_ray lr, __global const wide *prm, torus_fram
     *x1 = y1 - sh;
     *x2 = y2 - sh;
     *x3 = y3 - sh;
-    if (rt >= ra) { /* only spindle and horn tori have cusps */
+    if (rt > ra) { /* only spindle tori have cusps (a horn torus's centre is a tangency) */
         torus_cusp_pair(oe, d, ra, rt, s, disc1, sh, x0, x1);
         torus_cusp_pair(oe, d, ra, rt, -s, disc2, sh, x2, x3);
     }
