@@ -56,11 +56,7 @@ PYRT_FN pyrt_shear triangle_shear(vec3 o, vec3 d)
     s.uniform = (int)pyrt_reduce_min(s.kx) == s.ux && (int)pyrt_reduce_min(s.ky) == s.uy &&
                 (int)pyrt_reduce_min(s.kz) == s.uz;
     s.o_p = v3(v3_comp(o, s.kx), v3_comp(o, s.ky), v3_comp(o, s.kz));
-#if PYRT_LANES == 1
-    s.o0x = s.o_p.x, s.o0y = s.o_p.y, s.o0z = s.o_p.z;
-#else
-    s.o0x = s.o_p.x.s0, s.o0y = s.o_p.y.s0, s.o0z = s.o_p.z.s0;
-#endif
+    s.o0x = pyrt_lane0(s.o_p.x), s.o0y = pyrt_lane0(s.o_p.y), s.o0z = pyrt_lane0(s.o_p.z);
     s.same_o = s.uniform && !pyrt_any(s.o_p.x != s.o0x || s.o_p.y != s.o0y || s.o_p.z != s.o0z);
     return s;
 }

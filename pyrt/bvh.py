@@ -85,7 +85,6 @@ def build_boxes(lo: np.ndarray, hi: np.ndarray, leaf_size: int = LEAF_SIZE) -> B
     """The BVH of items with boxes ``lo``, ``hi`` (F, 3) float64 (F ≥ 1), sorted by the Morton
     codes of the box centres."""
     lo, hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)
-    n = len(lo)
     codes = morton_codes(lo, hi)
     order = np.argsort(codes, kind="stable")
     codes = codes[order]

@@ -300,7 +300,7 @@ def test_rays_along_and_near_a_spindle_axis_meet_the_cusps(big, small, dtype, cd
 
 def test_near_horn_spindle_axis_in_float64(cd):
     """R = 1, r = 1.001: the cusps sit at y = ±0.045, close to the centre, and float64 missed
-    the rays 3e-7..2e-6·R off the axis until the cusp band was widened to 1e-5. (In float32
+    the rays 3e-7..2e-6·R off the axis until its cusp band was widened to 1e-4. (In float32
     this torus is a known limit: seen from the bounding sphere's entry its four roots along
     the axis cluster within 4 % of their distance, the depressed quartic's constant term
     (2.5e-7) is below its rounding, and the quartic solve returns no usable root.)"""
@@ -313,9 +313,9 @@ def test_oblique_rays_through_a_spindle_cusp_match_a_dense_sign_scan(dtype, cd):
     1e-5 steps (float64). pyrt.reference misses the cusp crossing on many of these (it reports
     the exit), so it is not the judge here. Rays with two crossings closer than the
     precision's tangency scale (3e-3 float32, 1e-4 float64) in either list are near-tangent
-    and left out. Before torus_cusp_pair 57 of 282 such rays (float64) and 120 of 275
-    (float32) had a wrong count; now float64 none, and float32, whose resolution of the cusp
-    (a singular point) is coarser, a known few (3 of 275 measured; asked: at most 4 %)."""
+    and left out. Measured on 300 such rays: before torus_cusp_pair 57 of 282 (float64) and
+    120 of 275 (float32) had a wrong count; now float64 none, and float32, whose resolution
+    of the cusp (a singular point) is coarser, a known few (3 of 275; asked: at most 4 %)."""
     big, small = 0.5, 0.8
     scene = pyrt.Scene()
     scene.add_torus(big, small)
