@@ -476,8 +476,11 @@ PYRT_FN void pyrt_offer_face(pyrt_best *b, realv t, int k, int f, vec2 bary, rea
                       1, {                                                                  \
             for (int f = pyrt_f0; f < pyrt_f1; f++) {                                       \
                 realv pyrt_u, pyrt_v;                                                       \
+                bool pyrt_some;                                                             \
                 realv pyrt_t = triangle_intersect_at((LR).o, pyrt_sh, tri_r + (size_t)f * 9,  \
-                                                     &pyrt_u, &pyrt_v);                     \
+                                                     &pyrt_u, &pyrt_v, &pyrt_some);         \
+                if (!pyrt_some) /* no lane crosses the face: nothing to offer */            \
+                    continue;                                                               \
                 __VA_ARGS__                                                                 \
             }                                                                               \
         })                                                                                  \

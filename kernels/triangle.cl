@@ -64,7 +64,7 @@ PYRT_FN pyrt_shear triangle_shear(vec3 o, vec3 d)
 /* The edge functions and t from the sheared vertices (relative to the origin, permuted). */
 PYRT_FN realv triangle_solve(pyrt_shear sh, realv ax, realv ay, realv az, realv bx, realv by,
                              realv bz, realv cx, realv cy, realv cz, realv *u_out,
-                             realv *v_out)
+                             realv *v_out, bool *some)
 {
     realv sz = sh.sz;
     /* Rounding is monotonic and FP_CONTRACT is off (real.h), so each edge function rounded
@@ -73,34 +73,40 @@ PYRT_FN realv triangle_solve(pyrt_shear sh, realv ax, realv ay, realv az, realv 
     realv u = cx * by - cy * bx;
     realv v = ax * cy - ay * cx;
     realv w = bx * ay - by * ax;
+    /* inside: no edge function below 0, or none above (the six comparisons of the paper as
+     * one: min ≥ 0 or max ≤ 0 is max(min, −max) ≥ 0; each comparison of 16 lanes costs a pack
+     * to bytes on AVX2) */
+#define PYRT_EDGES_INSIDE(u, v, w)                                                          \
+    (pyrt_max(pyrt_min(pyrt_min(u, v), w), -pyrt_max(pyrt_max(u, v), w)) >= R(0.0))
+    maskv inside = PYRT_EDGES_INSIDE(u, v, w);
+    *some = pyrt_any(inside);
+    if (!*some) /* most faces of a leaf, for a packet: no division then */
+        return (realv)NAN;
 #if PYRT_WIDE_IS_WIDER
-    /* the paper's double-precision fallback where some lane's edge function is 0: the
-     * products are exact in double, so it stays 0 only where it truly is (taken always, it
-     * cost 11 % of a 1.3M-triangle mesh's closest hits) */
-    if (pyrt_any(pyrt_min(pyrt_min(pyrt_fabs(u), pyrt_fabs(v)), pyrt_fabs(w)) == R(0.0))) {
+    /* the paper's double-precision fallback where an edge function of a lane that may be
+     * inside is 0: the products are exact in double, so it stays 0 only where it truly is
+     * (taken always, it cost 11 % of a 1.3M-triangle mesh's closest hits). A lane outside
+     * already has an edge function of each strict sign, which rounding never flips. */
+    if (pyrt_any(inside && (u == R(0.0) || v == R(0.0) || w == R(0.0)))) {
         u = pyrt_narrow(pyrt_widen(cx) * pyrt_widen(by) - pyrt_widen(cy) * pyrt_widen(bx));
         v = pyrt_narrow(pyrt_widen(ax) * pyrt_widen(cy) - pyrt_widen(ay) * pyrt_widen(cx));
         w = pyrt_narrow(pyrt_widen(bx) * pyrt_widen(ay) - pyrt_widen(by) * pyrt_widen(ax));
+        inside = PYRT_EDGES_INSIDE(u, v, w);
     }
 #endif
-    /* some edge function below 0 and another above: the six comparisons of the paper as two
-     * (each comparison of 16 lanes costs a pack to bytes on AVX2; 4 % of a sub 6 icosphere's
-     * instructions), and the zero test above likewise */
-    maskv outside = pyrt_min(pyrt_min(u, v), w) < R(0.0) && pyrt_max(pyrt_max(u, v), w) > R(0.0);
-    if (!pyrt_any(!outside)) /* most faces of a leaf, for a packet: no division then */
-        return (realv)NAN;
     realv det = u + v + w;
     realv inv_det = R(1.0) / det; /* inf or NaN only where the test fails anyway */
     realv t = (u * (sz * az) + v * (sz * bz) + w * (sz * cz)) * inv_det;
     *u_out = v * inv_det;
     *v_out = w * inv_det;
-    return !outside && det != R(0.0) && pyrt_isfinite(t) ? t : (realv)NAN;
+    return inside && det != R(0.0) && pyrt_isfinite(t) ? t : (realv)NAN;
 }
 
 /* One ray (origin o, shear sh of its direction) against the triangle of the 9 reals at tri
- * (a, b, c): t (NaN when it does not cross, whatever the window), and the barycentric u, v. */
+ * (a, b, c): t (NaN when it does not cross, whatever the window), and the barycentric u, v;
+ * *some: false when no lane crosses (t all NaN, u and v not set). */
 PYRT_FN realv triangle_intersect_at(vec3 o, pyrt_shear sh, __global const real *tri,
-                                    realv *u_out, realv *v_out)
+                                    realv *u_out, realv *v_out, bool *some)
 {
     realv sx = sh.sx, sy = sh.sy;
     if (sh.same_o) { /* the vertices relative to the origin once, not per lane: the same
@@ -113,7 +119,7 @@ PYRT_FN realv triangle_intersect_at(vec3 o, pyrt_shear sh, __global const real *
               by = (realv)(tri[3 + ky] - sh.o0y) - sy * bz;
         realv cx = (realv)(tri[6 + kx] - sh.o0x) - sx * cz,
               cy = (realv)(tri[6 + ky] - sh.o0y) - sy * cz;
-        return triangle_solve(sh, ax, ay, az, bx, by, bz, cx, cy, cz, u_out, v_out);
+        return triangle_solve(sh, ax, ay, az, bx, by, bz, cx, cy, cz, u_out, v_out, some);
     }
     if (sh.uniform) {
         int kx = sh.ux, ky = sh.uy, kz = sh.uz;
@@ -125,7 +131,7 @@ PYRT_FN realv triangle_intersect_at(vec3 o, pyrt_shear sh, __global const real *
               by = ((realv)tri[3 + ky] - sh.o_p.y) - sy * bz;
         realv cx = ((realv)tri[6 + kx] - sh.o_p.x) - sx * cz,
               cy = ((realv)tri[6 + ky] - sh.o_p.y) - sy * cz;
-        return triangle_solve(sh, ax, ay, az, bx, by, bz, cx, cy, cz, u_out, v_out);
+        return triangle_solve(sh, ax, ay, az, bx, by, bz, cx, cy, cz, u_out, v_out, some);
     }
     idxv kx = sh.kx, ky = sh.ky, kz = sh.kz;
     vec3 pa = v3_sub(v3_uniform(tri), o), pb = v3_sub(v3_uniform(tri + 3), o),
@@ -134,7 +140,7 @@ PYRT_FN realv triangle_intersect_at(vec3 o, pyrt_shear sh, __global const real *
     realv ax = v3_comp(pa, kx) - sx * az, ay = v3_comp(pa, ky) - sy * az;
     realv bx = v3_comp(pb, kx) - sx * bz, by = v3_comp(pb, ky) - sy * bz;
     realv cx = v3_comp(pc, kx) - sx * cz, cy = v3_comp(pc, ky) - sy * cz;
-    return triangle_solve(sh, ax, ay, az, bx, by, bz, cx, cy, cz, u_out, v_out);
+    return triangle_solve(sh, ax, ay, az, bx, by, bz, cx, cy, cz, u_out, v_out, some);
 }
 
 /* The geometric normal (B − A) × (C − A) of the face whose 9 reals are at v, in every lane
@@ -226,16 +232,54 @@ PYRT_FN maskv pyrt_box_hit_ordered(__global const real *b, vec3 o, vec3 inv, rea
                            t_hi, entry);
 }
 
-/* pyrt_box_hit_ordered for a packet whose lanes also share their origin (ox, oy, oz): the
- * box's planes relative to it once, not per lane (the same values). */
-PYRT_FN maskv pyrt_box_hit_shared(__global const real *b, real ox, real oy, real oz, vec3 inv,
-                                  realv t_lo, realv t_hi, realv *entry, int nx, int ny, int nz)
+/* A shared-origin packet's inverse directions as one interval per axis (active lanes only),
+ * and the smallest t_lo: what pyrt_box_hit_interval tests a box with. */
+typedef struct {
+    real x0, x1, y0, y1, z0, z1, t_lo;
+} pyrt_inv_span;
+
+PYRT_FN pyrt_inv_span pyrt_span_of(vec3 inv, maskv active, realv t_lo)
 {
-    realv ax = (realv)(b[nx] - ox) * inv.x, bx = (realv)(b[3 - nx] - ox) * inv.x;
-    realv ay = (realv)(b[1 + ny] - oy) * inv.y, by = (realv)(b[4 - ny] - oy) * inv.y;
-    realv az = (realv)(b[2 + nz] - oz) * inv.z, bz = (realv)(b[5 - nz] - oz) * inv.z;
-    return pyrt_slabs_meet(pyrt_max(pyrt_max(ax, ay), az), pyrt_min(pyrt_min(bx, by), bz), t_lo,
-                           t_hi, entry);
+    realv inf = (realv)INFINITY;
+    pyrt_inv_span s;
+    s.x0 = pyrt_reduce_min_real(active ? inv.x : inf);
+    s.x1 = pyrt_reduce_max_real(active ? inv.x : -inf);
+    s.y0 = pyrt_reduce_min_real(active ? inv.y : inf);
+    s.y1 = pyrt_reduce_max_real(active ? inv.y : -inf);
+    s.z0 = pyrt_reduce_min_real(active ? inv.z : inf);
+    s.z1 = pyrt_reduce_max_real(active ? inv.z : -inf);
+    s.t_lo = pyrt_reduce_min_real(active ? t_lo : inf);
+    return s;
+}
+
+/* min and max of two scalars as plain compares: fmin's NaN rules cost a compare and a blend
+ * each, and the spans hold no NaN (inactive lanes are left out of them) */
+#define PYRT_MIN1(a, b) ((a) < (b) ? (a) : (b))
+#define PYRT_MAX1(a, b) ((a) > (b) ? (a) : (b))
+
+/* Whether some lane of a shared-origin packet (origin ox, oy, oz; inverse directions within
+ * span s, every lane entering slabs nx, ny, nz first) may meet box b within [s.t_lo, t_hi], in
+ * scalar arithmetic; *entry: a lower bound of those lanes' entries. Conservative, and no
+ * looser than it must be: a product (plane − o)·inv is monotonic in inv and so is its
+ * rounding, so the smallest (largest) of the lanes' rounded slab distances is the rounded
+ * distance at an end of the span; every lane that pyrt_box_hit_ordered passes, this passes.
+ * Per node it costs about a third of the 16-lane test and visits 1 % more nodes. */
+PYRT_FN bool pyrt_box_hit_interval(__global const real *b, real ox, real oy, real oz,
+                                   const pyrt_inv_span *s, real t_hi, real *entry, int nx,
+                                   int ny, int nz)
+{
+    real px = b[nx] - ox, qx = b[3 - nx] - ox;
+    real py = b[1 + ny] - oy, qy = b[4 - ny] - oy;
+    real pz = b[2 + nz] - oz, qz = b[5 - nz] - oz;
+    real near = PYRT_MAX1(PYRT_MAX1(PYRT_MIN1(px * s->x0, px * s->x1),
+                                    PYRT_MIN1(py * s->y0, py * s->y1)),
+                          PYRT_MIN1(pz * s->z0, pz * s->z1));
+    real far = PYRT_MIN1(PYRT_MIN1(PYRT_MAX1(qx * s->x0, qx * s->x1),
+                                   PYRT_MAX1(qy * s->y0, qy * s->y1)),
+                         PYRT_MAX1(qz * s->z0, qz * s->z1));
+    far = far * (R(1.0) + R(4.0) * REAL_EPS);
+    *entry = near;
+    return PYRT_MAX1(near, s->t_lo) <= PYRT_MIN1(far, t_hi);
 }
 
 /* Start loading the faces of the node at n if it is a leaf (its 9·count reals in tri_r):
@@ -270,6 +314,9 @@ PYRT_FN void pyrt_prefetch_faces(__global const real *tri_r, __global const real
              pyrt_oz = pyrt_lane0((O).z);                                                   \
         bool pyrt_shared = pyrt_ordered && !pyrt_any((O).x != pyrt_ox || (O).y != pyrt_oy || \
                                                      (O).z != pyrt_oz);                     \
+        pyrt_inv_span pyrt_span = pyrt_span_of((INV), (ACTIVE), (T_LO));                  \
+        /* the largest active window end, for the interval tests: T_HI changes in leaves */ \
+        real pyrt_hi = pyrt_reduce_max_real((ACTIVE) ? (T_HI) : (realv)(-INFINITY));       \
         int pyrt_cur = pyrt_any((ACTIVE) && pyrt_box_hit(pyrt_node(bvh, (ROOT)), (O), (INV), \
                                                          (T_LO), (T_HI), &pyrt_entry))      \
                            ? (ROOT) : -1;                                                   \
@@ -281,34 +328,44 @@ PYRT_FN void pyrt_prefetch_faces(__global const real *tri_r, __global const real
                 __VA_ARGS__                                                                 \
                 if (STOP)                                                                   \
                     break;                                                                  \
+                pyrt_hi = pyrt_reduce_max_real((ACTIVE) ? (T_HI) : (realv)(-INFINITY));     \
                 pyrt_cur = pyrt_sp > 0 ? pyrt_stack[--pyrt_sp] : -1;                        \
                 continue;                                                                   \
             }                                                                               \
-            realv pyrt_ea, pyrt_eb;                                                         \
-            maskv pyrt_ha, pyrt_hb;                                                         \
-            if (pyrt_shared) { /* a camera's packet: one origin */                          \
-                pyrt_ha = (ACTIVE) && pyrt_box_hit_shared(pyrt_node(bvh, pyrt_a), pyrt_ox,  \
-                                                          pyrt_oy, pyrt_oz, (INV), (T_LO),  \
-                                                          (T_HI), &pyrt_ea, pyrt_nx, pyrt_ny, \
-                                                          pyrt_nz);                         \
-                pyrt_hb = (ACTIVE) && pyrt_box_hit_shared(pyrt_node(bvh, pyrt_b), pyrt_ox,  \
-                                                          pyrt_oy, pyrt_oz, (INV), (T_LO),  \
-                                                          (T_HI), &pyrt_eb, pyrt_nx, pyrt_ny, \
-                                                          pyrt_nz);                         \
-            } else if (pyrt_ordered) {                                                      \
-                pyrt_ha = (ACTIVE) && pyrt_box_hit_ordered(pyrt_node(bvh, pyrt_a), (O), (INV), \
-                                                           (T_LO), (T_HI), &pyrt_ea, pyrt_nx, \
-                                                           pyrt_ny, pyrt_nz);               \
-                pyrt_hb = (ACTIVE) && pyrt_box_hit_ordered(pyrt_node(bvh, pyrt_b), (O), (INV), \
-                                                           (T_LO), (T_HI), &pyrt_eb, pyrt_nx, \
-                                                           pyrt_ny, pyrt_nz);               \
+            bool pyrt_ga, pyrt_gb;                                                          \
+            real pyrt_na = R(0.0), pyrt_nb = R(0.0);                                        \
+            if (pyrt_shared) { /* a camera's packet: one origin, scalar interval tests */   \
+                pyrt_ga = pyrt_box_hit_interval(pyrt_node(bvh, pyrt_a), pyrt_ox, pyrt_oy,   \
+                                                pyrt_oz, &pyrt_span, pyrt_hi, &pyrt_na,     \
+                                                pyrt_nx, pyrt_ny, pyrt_nz);                 \
+                pyrt_gb = pyrt_box_hit_interval(pyrt_node(bvh, pyrt_b), pyrt_ox, pyrt_oy,   \
+                                                pyrt_oz, &pyrt_span, pyrt_hi, &pyrt_nb,     \
+                                                pyrt_nx, pyrt_ny, pyrt_nz);                 \
             } else {                                                                        \
-                pyrt_ha = (ACTIVE) && pyrt_box_hit(pyrt_node(bvh, pyrt_a), (O), (INV),      \
-                                                   (T_LO), (T_HI), &pyrt_ea);               \
-                pyrt_hb = (ACTIVE) && pyrt_box_hit(pyrt_node(bvh, pyrt_b), (O), (INV),      \
-                                                   (T_LO), (T_HI), &pyrt_eb);               \
+                realv pyrt_ea, pyrt_eb;                                                     \
+                maskv pyrt_ha, pyrt_hb;                                                     \
+                if (pyrt_ordered) {                                                         \
+                    pyrt_ha = (ACTIVE) && pyrt_box_hit_ordered(pyrt_node(bvh, pyrt_a), (O), \
+                                                               (INV), (T_LO), (T_HI),       \
+                                                               &pyrt_ea, pyrt_nx, pyrt_ny,  \
+                                                               pyrt_nz);                    \
+                    pyrt_hb = (ACTIVE) && pyrt_box_hit_ordered(pyrt_node(bvh, pyrt_b), (O), \
+                                                               (INV), (T_LO), (T_HI),       \
+                                                               &pyrt_eb, pyrt_nx, pyrt_ny,  \
+                                                               pyrt_nz);                    \
+                } else {                                                                    \
+                    pyrt_ha = (ACTIVE) && pyrt_box_hit(pyrt_node(bvh, pyrt_a), (O), (INV),  \
+                                                       (T_LO), (T_HI), &pyrt_ea);           \
+                    pyrt_hb = (ACTIVE) && pyrt_box_hit(pyrt_node(bvh, pyrt_b), (O), (INV),  \
+                                                       (T_LO), (T_HI), &pyrt_eb);           \
+                }                                                                           \
+                pyrt_ga = pyrt_any(pyrt_ha);                                                \
+                pyrt_gb = pyrt_any(pyrt_hb);                                                \
+                if (pyrt_ga && pyrt_gb) {                                                   \
+                    pyrt_na = pyrt_reduce_min_real(pyrt_ha ? pyrt_ea : (realv)INFINITY);    \
+                    pyrt_nb = pyrt_reduce_min_real(pyrt_hb ? pyrt_eb : (realv)INFINITY);    \
+                }                                                                           \
             }                                                                               \
-            bool pyrt_ga = pyrt_any(pyrt_ha), pyrt_gb = pyrt_any(pyrt_hb);                  \
             if (FACES) { /* a constant; the far child first: it waits longest */            \
                 if (pyrt_gb)                                                                \
                     pyrt_prefetch_faces(tri_r, pyrt_node(bvh, pyrt_b));                     \
@@ -316,8 +373,6 @@ PYRT_FN void pyrt_prefetch_faces(__global const real *tri_r, __global const real
                     pyrt_prefetch_faces(tri_r, pyrt_node(bvh, pyrt_a));                     \
             }                                                                               \
             if (pyrt_ga && pyrt_gb) {                                                       \
-                real pyrt_na = pyrt_reduce_min_real(pyrt_ha ? pyrt_ea : (realv)INFINITY);   \
-                real pyrt_nb = pyrt_reduce_min_real(pyrt_hb ? pyrt_eb : (realv)INFINITY);   \
                 int pyrt_far = pyrt_na <= pyrt_nb ? pyrt_b : pyrt_a;                        \
                 pyrt_cur = pyrt_na <= pyrt_nb ? pyrt_a : pyrt_b;                            \
                 if (pyrt_sp < PYRT_BVH_STACK)                                               \

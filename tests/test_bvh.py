@@ -112,6 +112,49 @@ def test_hits_equal_a_brute_force_loop(kind, dtype, rng):
     np.testing.assert_array_equal(counts[stable], want[stable])
 
 
+def test_camera_packets_equal_a_brute_force_loop(dtype, rng):
+    """Packets whose lanes share one origin (a camera's) are walked with scalar interval
+    tests of the packet's direction span (kernels/triangle.cl, pyrt_box_hit_interval) instead
+    of a per-lane box test: the same faces, t and ids as the float64 loop, also where each
+    lane has its own window and in 4x4 tiles of an image-shaped batch."""
+    v, f = icosphere(3)
+    scene = pyrt.Scene()
+    m = pyrt.math.povray_transform([{"scale": [1.2, 0.8, 1]}, {"rotate": [10, 20, 30]}])
+    scene.add_mesh(v, f, transform=m)
+    soup_v = rng.normal(size=(600, 3)) * 0.8 + [0.5, 0.2, -0.3]
+    scene.add_mesh(soup_v, rng.integers(0, len(soup_v), (200, 3)))
+    origin = np.array([0.4, -0.3, -4.0])
+    # a 48x64 image of directions spanning the meshes, some rays past their silhouettes
+    y, x = np.mgrid[-0.4:0.4:48j, -0.4:0.4:64j]
+    d = np.stack([x, y, np.ones_like(x)], axis=-1) + rng.normal(scale=1e-3, size=(48, 64, 3))
+    tmin = rng.uniform(0, 3.5, size=(48, 64))
+    tmax = tmin + rng.uniform(0.2, 4, size=(48, 64))
+    tmax[::5] = np.inf
+    d = d.astype(dtype)
+    hits = scene.cast_rays(origins=origin.astype(dtype), directions=d, tmin=tmin, tmax=tmax,
+                           dtype=dtype)
+    o64 = np.broadcast_to(origin.astype(dtype).astype(float), (d.size // 3, 3))
+    d64 = d.reshape(-1, 3).astype(float)
+    stable, _ = ref.stable_rays(scene.objects, o64, d64,
+                                1e-5 if dtype == np.float32 else 1e-12, same_count=True)
+    t_ref, _, p_ref, _ = ref.closest(ref.crossings(scene.objects, o64, d64), len(d64),
+                                     tmin.reshape(-1), tmax.reshape(-1))
+    # rays whose crossing lies within rounding of the window's ends may go either way
+    c = ref.crossings(scene.objects, o64, d64)
+    lo, hi = tmin.reshape(-1)[c.ray], tmax.reshape(-1)[c.ray]
+    eps = np.finfo(dtype).eps
+    edge = (np.abs(c.t - lo) <= 64 * eps * (c.t + 4)) | (np.abs(c.t - hi) <= 64 * eps * (c.t + 4))
+    stable[c.ray[edge]] = False
+    assert stable.mean() > 0.95
+    got_hit = hits.hit.reshape(-1)
+    assert 0.2 < got_hit[stable].mean() < 0.9
+    np.testing.assert_array_equal(got_hit[stable], np.isfinite(t_ref[stable]))
+    np.testing.assert_array_equal(hits.primitive_ids.reshape(-1)[stable], p_ref[stable])
+    ok = stable & np.isfinite(t_ref)
+    t_got = hits.t_hit.reshape(-1)
+    assert np.all(np.abs(t_got[ok] - t_ref[ok]) <= 64 * eps * (t_ref[ok] + 4))
+
+
 def test_shared_edges_vertices_and_inside_never_miss(dtype):
     v, f = icosphere(3)
     scene = pyrt.Scene()

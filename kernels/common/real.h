@@ -98,6 +98,7 @@ typedef PYRT_MASK_T idxv;  /* integers carried beside realv (ids, parts) */
 #define pyrt_reduce_max(v) (v)
 #define pyrt_reduce_min(v) (v)
 #define pyrt_reduce_min_real(v) (v)
+#define pyrt_reduce_max_real(v) (v)
 #define pyrt_lane0(v) (v)
 #define pyrt_bits(x) PYRT_CAT(as_, PYRT_MASK_T)(x)
 #define pyrt_from_bits(b) PYRT_CAT(as_, PYRT_REAL_T)(b)
@@ -132,6 +133,21 @@ PYRT_FN real pyrt_reduce_min_real(realv v)
     return PYRT_HALF_MIN(PYRT_HALF_MIN(v));
 #else
     return PYRT_HALF_MIN(v);
+#endif
+}
+
+/* The largest lane of a real vector with no NaN in it (as pyrt_reduce_min_real). */
+#define PYRT_HALF_MAX(v) ((v).lo > (v).hi ? (v).lo : (v).hi)
+PYRT_FN real pyrt_reduce_max_real(realv v)
+{
+#if PYRT_LANES == 16
+    return PYRT_HALF_MAX(PYRT_HALF_MAX(PYRT_HALF_MAX(PYRT_HALF_MAX(v))));
+#elif PYRT_LANES == 8
+    return PYRT_HALF_MAX(PYRT_HALF_MAX(PYRT_HALF_MAX(v)));
+#elif PYRT_LANES == 4
+    return PYRT_HALF_MAX(PYRT_HALF_MAX(v));
+#else
+    return PYRT_HALF_MAX(v);
 #endif
 }
 #endif
