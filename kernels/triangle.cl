@@ -50,11 +50,12 @@ PYRT_FN pyrt_shear triangle_shear(vec3 o, vec3 d)
     s.sz = R(1.0) / v3_comp(d, s.kz);
     s.sx = v3_comp(d, s.kx) * s.sz;
     s.sy = v3_comp(d, s.ky) * s.sz;
-    s.ux = (int)pyrt_reduce_max(s.kx);
-    s.uy = (int)pyrt_reduce_max(s.ky);
-    s.uz = (int)pyrt_reduce_max(s.kz);
-    s.uniform = (int)pyrt_reduce_min(s.kx) == s.ux && (int)pyrt_reduce_min(s.ky) == s.uy &&
-                (int)pyrt_reduce_min(s.kz) == s.uz;
+    /* lane 0's permutation, and whether every lane has it (compares with lane 0, not six
+     * reductions over the lanes) */
+    s.ux = (int)pyrt_lane0(s.kx);
+    s.uy = (int)pyrt_lane0(s.ky);
+    s.uz = (int)pyrt_lane0(s.kz);
+    s.uniform = !pyrt_any(s.kx != s.ux || s.ky != s.uy || s.kz != s.uz);
     s.o_p = v3(v3_comp(o, s.kx), v3_comp(o, s.ky), v3_comp(o, s.kz));
     s.o0x = pyrt_lane0(s.o_p.x), s.o0y = pyrt_lane0(s.o_p.y), s.o0z = pyrt_lane0(s.o_p.z);
     s.same_o = s.uniform && !pyrt_any(s.o_p.x != s.o0x || s.o_p.y != s.o0y || s.o_p.z != s.o0z);
