@@ -123,33 +123,19 @@ typedef PYRT_CAT(PYRT_MASK_T, PYRT_LANES) idxv;
  * __builtin_reduce_min keeps fmin's NaN rules and becomes a chain of LANES dependent scalar
  * steps, which the BVH walk's child ordering waited on at every node. */
 #define PYRT_HALF_MIN(v) ((v).lo < (v).hi ? (v).lo : (v).hi)
-PYRT_FN real pyrt_reduce_min_real(realv v)
-{
-#if PYRT_LANES == 16
-    return PYRT_HALF_MIN(PYRT_HALF_MIN(PYRT_HALF_MIN(PYRT_HALF_MIN(v))));
-#elif PYRT_LANES == 8
-    return PYRT_HALF_MIN(PYRT_HALF_MIN(PYRT_HALF_MIN(v)));
-#elif PYRT_LANES == 4
-    return PYRT_HALF_MIN(PYRT_HALF_MIN(v));
-#else
-    return PYRT_HALF_MIN(v);
-#endif
-}
-
-/* The largest lane of a real vector with no NaN in it (as pyrt_reduce_min_real). */
 #define PYRT_HALF_MAX(v) ((v).lo > (v).hi ? (v).lo : (v).hi)
-PYRT_FN real pyrt_reduce_max_real(realv v)
-{
 #if PYRT_LANES == 16
-    return PYRT_HALF_MAX(PYRT_HALF_MAX(PYRT_HALF_MAX(PYRT_HALF_MAX(v))));
+#define PYRT_HALVES(HALF, v) HALF(HALF(HALF(HALF(v))))
 #elif PYRT_LANES == 8
-    return PYRT_HALF_MAX(PYRT_HALF_MAX(PYRT_HALF_MAX(v)));
+#define PYRT_HALVES(HALF, v) HALF(HALF(HALF(v)))
 #elif PYRT_LANES == 4
-    return PYRT_HALF_MAX(PYRT_HALF_MAX(v));
+#define PYRT_HALVES(HALF, v) HALF(HALF(v))
 #else
-    return PYRT_HALF_MAX(v);
+#define PYRT_HALVES(HALF, v) HALF(v)
 #endif
-}
+PYRT_FN real pyrt_reduce_min_real(realv v) { return PYRT_HALVES(PYRT_HALF_MIN, v); }
+/* The largest lane, likewise. */
+PYRT_FN real pyrt_reduce_max_real(realv v) { return PYRT_HALVES(PYRT_HALF_MAX, v); }
 #endif
 
 /* Unit roundoff u = eps/2, and pbrt's gamma(n) = n·u / (1 − n·u): the bound on the
