@@ -315,9 +315,12 @@ PYRT_FN void pyrt_prefetch_faces(__global const real *tri_r, __global const real
              pyrt_oz = pyrt_lane0((O).z);                                                   \
         bool pyrt_shared = pyrt_ordered && !pyrt_any((O).x != pyrt_ox || (O).y != pyrt_oy || \
                                                      (O).z != pyrt_oz);                     \
-        pyrt_inv_span pyrt_span = pyrt_span_of((INV), (ACTIVE), (T_LO));                  \
-        /* the largest active window end, for the interval tests: T_HI changes in leaves */ \
-        real pyrt_hi = pyrt_reduce_max_real((ACTIVE) ? (T_HI) : (realv)(-INFINITY));       \
+        pyrt_inv_span pyrt_span = {0};                                                      \
+        real pyrt_hi = R(0.0); /* the largest active window end: T_HI changes in leaves */  \
+        if (pyrt_shared) {                                                                  \
+            pyrt_span = pyrt_span_of((INV), (ACTIVE), (T_LO));                              \
+            pyrt_hi = pyrt_reduce_max_real((ACTIVE) ? (T_HI) : (realv)(-INFINITY));         \
+        }                                                                                   \
         int pyrt_cur = pyrt_any((ACTIVE) && pyrt_box_hit(pyrt_node(bvh, (ROOT)), (O), (INV), \
                                                          (T_LO), (T_HI), &pyrt_entry))      \
                            ? (ROOT) : -1;                                                   \
@@ -329,7 +332,8 @@ PYRT_FN void pyrt_prefetch_faces(__global const real *tri_r, __global const real
                 __VA_ARGS__                                                                 \
                 if (STOP)                                                                   \
                     break;                                                                  \
-                pyrt_hi = pyrt_reduce_max_real((ACTIVE) ? (T_HI) : (realv)(-INFINITY));     \
+                if (pyrt_shared)                                                            \
+                    pyrt_hi = pyrt_reduce_max_real((ACTIVE) ? (T_HI) : (realv)(-INFINITY)); \
                 pyrt_cur = pyrt_sp > 0 ? pyrt_stack[--pyrt_sp] : -1;                        \
                 continue;                                                                   \
             }                                                                               \
