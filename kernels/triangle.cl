@@ -62,6 +62,12 @@ PYRT_FN pyrt_shear triangle_shear(vec3 o, vec3 d)
     return s;
 }
 
+/* Lanes inside the triangle: no edge function below 0, or none above (the six comparisons of
+ * the paper as one: min ≥ 0 or max ≤ 0 is max(min, −max) ≥ 0; each comparison of 16 lanes
+ * costs a pack to bytes on AVX2). */
+#define PYRT_EDGES_INSIDE(u, v, w)                                                          \
+    (pyrt_max(pyrt_min(pyrt_min(u, v), w), -pyrt_max(pyrt_max(u, v), w)) >= R(0.0))
+
 /* The edge functions and t from the sheared vertices (relative to the origin, permuted). */
 PYRT_FN realv triangle_solve(pyrt_shear sh, realv ax, realv ay, realv az, realv bx, realv by,
                              realv bz, realv cx, realv cy, realv cz, realv *u_out,
@@ -74,11 +80,6 @@ PYRT_FN realv triangle_solve(pyrt_shear sh, realv ax, realv ay, realv az, realv 
     realv u = cx * by - cy * bx;
     realv v = ax * cy - ay * cx;
     realv w = bx * ay - by * ax;
-    /* inside: no edge function below 0, or none above (the six comparisons of the paper as
-     * one: min ≥ 0 or max ≤ 0 is max(min, −max) ≥ 0; each comparison of 16 lanes costs a pack
-     * to bytes on AVX2) */
-#define PYRT_EDGES_INSIDE(u, v, w)                                                          \
-    (pyrt_max(pyrt_min(pyrt_min(u, v), w), -pyrt_max(pyrt_max(u, v), w)) >= R(0.0))
     maskv inside = PYRT_EDGES_INSIDE(u, v, w);
     *some = pyrt_any(inside);
     if (!*some) /* most faces of a leaf, for a packet: no division then */
@@ -162,7 +163,9 @@ PYRT_FN vec3 triangle_face_normal(__global const real *v)
  * (two for doubles), so the walk waits for memory once per level, when it reads the children's
  * boxes; their own children come with them. Indices are global (all meshes share the buffers).
  * The traversal is uniform over the work-item's lanes (a packet): a node is visited when any
- * active lane's ray meets its box within that lane's current window, nearer child first. */
+ * active lane's ray meets its box within that lane's current window, nearer child first; for
+ * a packet whose lanes share their origin, when the interval test over the lanes' directions
+ * (pyrt_box_hit_interval) says one may: never fewer nodes, 1 % more on a camera's rays. */
 #define PYRT_BVH_STACK 128
 #define PYRT_NODE_REALS 8
 
