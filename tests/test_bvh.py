@@ -137,8 +137,8 @@ def test_camera_packets_equal_a_brute_force_loop(dtype, rng):
     d64 = d.reshape(-1, 3).astype(float)
     stable, _ = ref.stable_rays(scene.objects, o64, d64,
                                 1e-5 if dtype == np.float32 else 1e-12, same_count=True)
-    t_ref, _, p_ref, _ = ref.closest(ref.crossings(scene.objects, o64, d64), len(d64),
-                                     tmin.reshape(-1), tmax.reshape(-1))
+    t_ref, g_ref, p_ref, _ = ref.closest(ref.crossings(scene.objects, o64, d64), len(d64),
+                                         tmin.reshape(-1), tmax.reshape(-1))
     # rays whose crossing lies within rounding of the window's ends may go either way
     c = ref.crossings(scene.objects, o64, d64)
     lo, hi = tmin.reshape(-1)[c.ray], tmax.reshape(-1)[c.ray]
@@ -149,6 +149,7 @@ def test_camera_packets_equal_a_brute_force_loop(dtype, rng):
     got_hit = hits.hit.reshape(-1)
     assert 0.2 < got_hit[stable].mean() < 0.9
     np.testing.assert_array_equal(got_hit[stable], np.isfinite(t_ref[stable]))
+    np.testing.assert_array_equal(hits.geometry_ids.reshape(-1)[stable], g_ref[stable])
     np.testing.assert_array_equal(hits.primitive_ids.reshape(-1)[stable], p_ref[stable])
     ok = stable & np.isfinite(t_ref)
     t_got = hits.t_hit.reshape(-1)
