@@ -58,7 +58,7 @@ PYRT_FN pyrt_shear triangle_shear(vec3 o, vec3 d)
     s.uniform = !pyrt_any(s.kx != s.ux || s.ky != s.uy || s.kz != s.uz);
     s.o_p = v3(v3_comp(o, s.kx), v3_comp(o, s.ky), v3_comp(o, s.kz));
     s.o0x = pyrt_lane0(s.o_p.x), s.o0y = pyrt_lane0(s.o_p.y), s.o0z = pyrt_lane0(s.o_p.z);
-    s.same_o = s.uniform && !pyrt_any(s.o_p.x != s.o0x || s.o_p.y != s.o0y || s.o_p.z != s.o0z);
+    s.same_o = s.uniform && v3_uniform_lanes(o);
     return s;
 }
 
@@ -316,8 +316,7 @@ PYRT_FN void pyrt_prefetch_faces(__global const real *tri_r, __global const real
         bool pyrt_ordered = pyrt_nx >= 0 && pyrt_ny >= 0 && pyrt_nz >= 0;                   \
         real pyrt_ox = pyrt_lane0((O).x), pyrt_oy = pyrt_lane0((O).y),                      \
              pyrt_oz = pyrt_lane0((O).z);                                                   \
-        bool pyrt_shared = pyrt_ordered && !pyrt_any((O).x != pyrt_ox || (O).y != pyrt_oy || \
-                                                     (O).z != pyrt_oz);                     \
+        bool pyrt_shared = pyrt_ordered && v3_uniform_lanes((O));                          \
         pyrt_inv_span pyrt_span = {0};                                                      \
         real pyrt_hi = R(0.0); /* the largest active window end: T_HI changes in leaves */  \
         if (pyrt_shared) {                                                                  \

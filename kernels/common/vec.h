@@ -87,4 +87,11 @@ PYRT_FN vec3 pyrt_xform_normal_to_world(pyrt_frame f, vec3 n)
               r0.z * n.x + r1.z * n.y + r2.z * n.z);
 }
 
+/* Whether every lane holds the same vector as lane 0 (a camera's packet: one origin). */
+PYRT_FN bool v3_uniform_lanes(vec3 a)
+{
+    real x = pyrt_lane0(a.x), y = pyrt_lane0(a.y), z = pyrt_lane0(a.z);
+    return !pyrt_any(a.x != x || a.y != y || a.z != z);
+}
+
 #endif /* PYRT_VEC_H */
