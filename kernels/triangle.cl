@@ -300,6 +300,23 @@ PYRT_FN void pyrt_prefetch_faces(__global const real *tri_r, __global const real
     }
 }
 
+/* The walk's next node: the top of the stack, skipping nodes that every lane's window now
+ * ends before (a closest-hit search shrinks T_HI after they were pushed): their entry bound
+ * is past it, and a child's entry is never nearer than its parent's (its box lies inside),
+ * so the walk would have found none of their children worth a visit. */
+#define PYRT_BVH_POP(ACTIVE, T_HI)                                                          \
+    {                                                                                       \
+        pyrt_cur = -1;                                                                      \
+        while (pyrt_sp > 0) {                                                               \
+            real pyrt_near = pyrt_stack_near[--pyrt_sp];                                    \
+            if (pyrt_shared ? pyrt_near <= pyrt_hi                                          \
+                            : pyrt_any((ACTIVE) && (realv)pyrt_near <= (T_HI))) {           \
+                pyrt_cur = pyrt_stack[pyrt_sp];                                             \
+                break;                                                                      \
+            }                                                                               \
+        }                                                                                   \
+    }
+
 /* Visit the leaves of the BVH rooted at `root` that some lane of `active` may reach with t in
  * [T_LO, T_HI] (T_HI is re-read at every box, so a closest-hit search shrinks it): the block
  * (the variadic rest, so that it may hold commas) runs with `pyrt_f0`, `pyrt_f1` the leaf's
@@ -309,6 +326,7 @@ PYRT_FN void pyrt_prefetch_faces(__global const real *tri_r, __global const real
 #define PYRT_BVH_WALK(O, INV, ROOT, ACTIVE, T_LO, T_HI, STOP, FACES, ...)                   \
     {                                                                                       \
         int pyrt_stack[PYRT_BVH_STACK];                                                     \
+        real pyrt_stack_near[PYRT_BVH_STACK]; /* a lower bound of each one's entry */      \
         int pyrt_sp = 0;                                                                    \
         realv pyrt_entry;                                                                   \
         int pyrt_nx = pyrt_near_slab((INV).x), pyrt_ny = pyrt_near_slab((INV).y),           \
@@ -336,7 +354,7 @@ PYRT_FN void pyrt_prefetch_faces(__global const real *tri_r, __global const real
                     break;                                                                  \
                 if (pyrt_shared)                                                            \
                     pyrt_hi = pyrt_reduce_max_real((ACTIVE) ? (T_HI) : (realv)(-INFINITY)); \
-                pyrt_cur = pyrt_sp > 0 ? pyrt_stack[--pyrt_sp] : -1;                        \
+                PYRT_BVH_POP(ACTIVE, T_HI);                                                 \
                 continue;                                                                   \
             }                                                                               \
             bool pyrt_ga, pyrt_gb;                                                          \
@@ -382,14 +400,16 @@ PYRT_FN void pyrt_prefetch_faces(__global const real *tri_r, __global const real
             if (pyrt_ga && pyrt_gb) {                                                       \
                 int pyrt_far = pyrt_na <= pyrt_nb ? pyrt_b : pyrt_a;                        \
                 pyrt_cur = pyrt_na <= pyrt_nb ? pyrt_a : pyrt_b;                            \
-                if (pyrt_sp < PYRT_BVH_STACK)                                               \
+                if (pyrt_sp < PYRT_BVH_STACK) {                                             \
+                    pyrt_stack_near[pyrt_sp] = pyrt_na <= pyrt_nb ? pyrt_nb : pyrt_na;      \
                     pyrt_stack[pyrt_sp++] = pyrt_far;                                       \
+                }                                                                           \
             } else if (pyrt_ga) {                                                           \
                 pyrt_cur = pyrt_a;                                                          \
             } else if (pyrt_gb) {                                                           \
                 pyrt_cur = pyrt_b;                                                          \
             } else {                                                                        \
-                pyrt_cur = pyrt_sp > 0 ? pyrt_stack[--pyrt_sp] : -1;                        \
+                PYRT_BVH_POP(ACTIVE, T_HI);                                                 \
             }                                                                               \
         }                                                                                   \
     }
