@@ -3,10 +3,12 @@
 On PoCL's CPU driver a work-item traces 16 consecutive rays as one packet (kernels/scene.cl):
 in a scene with a BVH the packet visits the union of its rays' paths, so rays in random order
 (random directions, origins scattered over the scene) make that union most of the tree, and
-every node visit waits on memory. Such a batch is traced in another order, sorted so that
-neighbours start near each other and point the same way, and the results are put back in the
-caller's order. Every ray's result is computed on its own, so the answers are the same bit for
-bit (tests/test_bvh.py); only the time changes (benchmarks/objects.py).
+every node visit waits on memory. Such a batch (`incoherent`) is traced one ray per work-item
+instead (queries._Launch), and when even that walk is slow (a probe of its first rays, timed),
+the rest in another order, sorted so that neighbours start near each other and point the same
+way; the results are put back in the caller's order. Every ray's result is computed on its own,
+so the answers are the same bit for bit (tests/test_bvh.py); only the time changes
+(benchmarks/objects.py).
 """
 
 from __future__ import annotations
@@ -21,8 +23,11 @@ MIN_RAYS = 4096        # below this the sort costs more than it could save
 MIN_NODES = 4096       # nor does it pay for a BVH this small (measured: 1,000 spheres lose)
 INCOHERENT = 0.05      # median packet spread (see packet_spread) above which a batch may be sorted
 PROBE_RAYS = 8192      # traced unsorted first, to time the walk (queries._Launch.trace)
-SLOW_RAY_SECONDS = 7e-7  # the probe's time per ray above which the rest is sorted: sorting
-                         # costs about 2e-7 s a ray and gained 1.4-3.5x on walks this slow
+SLOW_RAY_SECONDS = 2e-6  # the probe's time per ray above which the rest is sorted. Sorting
+                         # costs 3-6e-7 s a ray and sped single-ray walks (queries._Launch) up
+                         # 1.1-1.5x, which paid only on walks this slow: from unsorted walks of
+                         # 5e-7 to 1.5e-6 s a ray, sorted ones came out 9 % faster (1.3M-face
+                         # icosphere, 10^5 spheres) to 28-58 % slower (82k faces, 10^4 spheres)
 
 # bit-interleaving table: 10-bit integer → its bits at every third position
 _SPREAD10 = np.zeros(1024, np.uint64)

@@ -105,9 +105,9 @@ def type_mask(packed: PackedScene) -> int:
 
 class _Launch:
     """Everything one query needs on the device: program, scene buffers, rays. With
-    ``reorder``, an incoherent batch in a scene with a big BVH may be traced in a sorted order
-    (coherence.py, see :meth:`trace`); the query then puts its per-ray outputs back with
-    :meth:`restore`."""
+    ``reorder``, an incoherent batch in a scene with a big BVH is traced one ray per work-item
+    and may be traced in a sorted order (coherence.py, see :meth:`trace`); the query then puts
+    its per-ray outputs back with :meth:`restore`."""
 
     def __init__(self, scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
                  reorder: bool = False):
@@ -127,6 +127,13 @@ class _Launch:
         self.use_tiles(_tile_width(self.batch.shape, self.lanes, packed))
         self.may_reorder = (reorder and self.lanes > 1 and not self.tile_w and _has_bvh(packed)
                             and coherence.incoherent(self.batch, len(packed.bvh)))
+        if self.may_reorder:
+            # single rays: a packet of scattered rays walks the union of their paths, testing
+            # every box and face on them in all its lanes for the one ray that needs it.
+            # Measured against 16 lanes sorted (A/B, 2^18 random rays, closest hit t and ids):
+            # icosphere of 82k faces 1.40x (every output 1.97x, occlusion 2.04x), 10^4 spheres
+            # 1.13x (occlusion 1.26x), 1.3M faces 0.97x, 10^5 spheres 0.99x
+            self.lanes = 1
 
     def trace(self, launch, surface: bool = True) -> None:
         """``launch(start, stop)`` over every chunk. A batch that may be reordered first

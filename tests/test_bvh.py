@@ -361,9 +361,10 @@ def test_image_shaped_batches_give_the_same_results_in_tiles(dtype, rng, n_lanes
 
 
 def test_incoherent_batches_are_traced_sorted_with_the_same_results(dtype, rng, monkeypatch):
-    """Random rays in a scene with a BVH are traced in a sorted order (pyrt/coherence.py) and
-    put back: every query's per-ray output must equal the unsorted trace's, for (N, 6) rays
-    and per-ray windows too; a camera's rays are left in their order."""
+    """Random rays in a scene with a BVH are traced one ray per work-item, and when slow in a
+    sorted order (pyrt/coherence.py), and put back: every query's per-ray output must equal
+    that of the packets of an unsorted trace, for (N, 6) rays and per-ray windows too; a
+    camera's rays are left in their order, in packets."""
     from pyrt import coherence, queries
 
     v, f = icosphere(3)
@@ -385,6 +386,9 @@ def test_incoherent_batches_are_traced_sorted_with_the_same_results(dtype, rng, 
     launched = []
     job.trace(lambda s, e: launched.append((s, e)))
     assert job.may_reorder and job.order is None and launched[0] == (0, 1000)
+    assert job.lanes == 1  # single rays
+    single_hits = scene.cast_rays(**kw)
+    single_occ = scene.test_occlusions(**kw)
     monkeypatch.setattr(coherence, "SLOW_RAY_SECONDS", 0.0)  # every walk is slow: sort the rest
     job = queries._Launch(scene, rays, None, None, tmin, tmax, dtype, None, None, reorder=True)
     job.trace(lambda s, e: None)
@@ -395,15 +399,17 @@ def test_incoherent_batches_are_traced_sorted_with_the_same_results(dtype, rng, 
     sorted_lean = scene.cast_rays(**kw, surface=False)
     sorted_occ = scene.test_occlusions(**kw)
     sorted_cnt = scene.count_intersections(**kw)
-    monkeypatch.setattr(coherence, "MIN_RAYS", 10**12)  # never sorted
-    assert queries._Launch(scene, rays, None, None, tmin, tmax, dtype, None, None,
-                           reorder=True).order is None
+    monkeypatch.setattr(coherence, "MIN_RAYS", 10**12)  # never sorted, in packets
+    job = queries._Launch(scene, rays, None, None, tmin, tmax, dtype, None, None, reorder=True)
+    assert job.order is None and job.lanes == queries.lanes(job.cd, job.precision)
     plain = scene.cast_rays(**kw)
     for key in plain:
         np.testing.assert_array_equal(sorted_hits[key], plain[key], err_msg=key)
+        np.testing.assert_array_equal(single_hits[key], plain[key], err_msg=key)
         if key in sorted_lean:
             np.testing.assert_array_equal(sorted_lean[key], plain[key], err_msg=key)
     np.testing.assert_array_equal(sorted_occ, scene.test_occlusions(**kw))
+    np.testing.assert_array_equal(single_occ, scene.test_occlusions(**kw))
     np.testing.assert_array_equal(sorted_cnt, scene.count_intersections(**kw))
     assert plain.hit.mean() > 0.05
     # a pinhole camera's rays (one origin, neighbouring pixels in order) stay as they are
@@ -412,6 +418,6 @@ def test_incoherent_batches_are_traced_sorted_with_the_same_results(dtype, rng, 
     cam = np.stack([(ii - 50) / 100, (jj - 32) / 100, np.ones_like(ii, float)], -1)
     job = queries._Launch(scene, None, [0, 0, -8], cam.reshape(-1, 3), 0.0, np.inf, dtype,
                           None, None, reorder=True)
-    assert job.order is None
+    assert job.order is None and job.lanes == queries.lanes(job.cd, job.precision)
     assert coherence.packet_spread(np.zeros((6400, 3)), cam.reshape(-1, 3)) < 1e-3
     assert coherence.packet_spread(rays[:, :3], rays[:, 3:]) > 0.5
