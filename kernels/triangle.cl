@@ -334,7 +334,9 @@ PYRT_FN void pyrt_prefetch_faces(__global const real *tri_r, __global const real
         bool pyrt_ordered = pyrt_nx >= 0 && pyrt_ny >= 0 && pyrt_nz >= 0;                   \
         real pyrt_ox = pyrt_lane0((O).x), pyrt_oy = pyrt_lane0((O).y),                      \
              pyrt_oz = pyrt_lane0((O).z);                                                   \
-        bool pyrt_shared = pyrt_ordered && v3_uniform_lanes((O));                          \
+        /* one lane: its own ordered test is scalar already, and cheaper than the span's   \
+         * two ends (single-ray walks +10 %) */                                             \
+        bool pyrt_shared = PYRT_LANES > 1 && pyrt_ordered && v3_uniform_lanes((O));        \
         pyrt_inv_span pyrt_span = {0};                                                      \
         real pyrt_hi = R(0.0); /* the largest active window end: T_HI changes in leaves */  \
         if (pyrt_shared) {                                                                  \
