@@ -131,8 +131,8 @@ class _Launch:
             # single rays: a packet of scattered rays walks the union of their paths, testing
             # every box and face on them in all its lanes for the one ray that needs it.
             # Measured against 16 lanes sorted (A/B, 2^18 random rays, closest hit t and ids):
-            # icosphere of 82k faces 1.40x (every output 1.97x, occlusion 2.04x), 10^4 spheres
-            # 1.13x (occlusion 1.26x), 1.3M faces 0.97x, 10^5 spheres 0.99x
+            # icosphere of 82k faces 1.71x (every output 2.06x, occlusion 2.37x), 1.3M faces
+            # 1.07x, 10^4 spheres 1.30x, 10^5 spheres 1.28x
             self.lanes = 1
 
     def trace(self, launch, surface: bool = True) -> None:
