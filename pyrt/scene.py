@@ -49,8 +49,14 @@ class Scene:
         """Increases with every change; packed device data is rebuilt when it moves."""
         return self._version
 
-    def _add(self, kind: str, params: dict, transform, name) -> int:
-        record = g.Geometry(kind, params, g.transform_matrix(transform), g.name_of(name))
+    def _add(self, kind: str, params: dict, transform, name, shared: tuple = ()) -> int:
+        # the scene owns what it holds: the checks hand back the caller's own arrays where
+        # they already fit, and a buffer reused for the next call (or changed later) would
+        # move objects already added, behind the version and the BVH cache. `shared`: keys
+        # whose arrays the scene holds already (an instance's mesh), kept as they are
+        params = {key: v if key in shared else _owned(v) for key, v in params.items()}
+        record = g.Geometry(kind, params, _owned(g.transform_matrix(transform)),
+                            g.name_of(name))
         self._objects.append(record)
         self._version += 1
         self._packed.clear()
@@ -181,7 +187,7 @@ class Scene:
         root = src.params.get("instance_of", int(geometry_id))
         params = {"vertices": src.params["vertices"], "faces": src.params["faces"],
                   "instance_of": root}
-        return self._add("mesh", params, transform, name)
+        return self._add("mesh", params, transform, name, shared=("vertices", "faces"))
 
     def add_mesh_file(self, path, *, transform=None, name=None) -> int:
         """A mesh read from a file (OBJ, PLY, STL, glTF/GLB, OFF, … through trimesh, the
@@ -260,6 +266,15 @@ class Scene:
 
         return list_intersections(self, rays, origins, directions, tmin, tmax, dtype, device,
                                   chunk_size)
+
+
+def _owned(value):
+    """A read-only copy of an array (other values as they are)."""
+    if not isinstance(value, np.ndarray):
+        return value
+    copy = np.array(value, copy=True)
+    copy.flags.writeable = False
+    return copy
 
 
 def _flag(name: str, value) -> bool:

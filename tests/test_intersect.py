@@ -405,6 +405,28 @@ def test_scene_pickles_without_device_state(cd):
     assert s2.add_sphere([0, 0, 0], 1) == 1
 
 
+def test_the_scene_keeps_its_own_copy_of_what_was_added(cd):
+    """A buffer reused for the next add_* call, or changed afterwards, leaves the objects as
+    they were added (the argument checks pass float64 arrays through uncopied)."""
+    s = pyrt.Scene()
+    centre, move = np.zeros(3), np.eye(4)
+    for x in (0.0, 10.0, 20.0):
+        centre[0] = x
+        move[1, 3] = x  # and a transform buffer reused the same way
+        s.add_sphere(centre, 1.0, transform=move)
+    v = np.array([[0, 0, 5.0], [1, 0, 5], [0, 1, 5]])
+    f = np.array([[0, 1, 2]])
+    s.add_mesh(v, f)
+    v[:] = 100.0
+    f[:] = 0
+    o = np.array([[0, 0, -5], [10, 10, -5], [20, 20, -5], [0.2, 0.2, 2]])
+    d = np.array([[0, 0, 1.0]] * 4)
+    h = s.cast_rays(origins=o, directions=d, device=cd)
+    np.testing.assert_array_equal(h.geometry_ids, [0, 1, 2, 3])
+    np.testing.assert_allclose(h.t_hit, [4, 4, 4, 3], rtol=1e-6)
+    assert not s.objects[0].params["center"].flags.writeable
+
+
 def test_plane_uv_is_measured_in_object_space_under_a_transform(dtype, cd):
     """The plane is met in world space (plane.cl); its uv must still be the hit point's object-
     space coordinates along the plane's fixed frame (u = N̂ × x̂ normalised, v = N̂ × u)."""
