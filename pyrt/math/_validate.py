@@ -20,9 +20,10 @@ def as_real_array(name: str, value, *, last: tuple[int, ...] | None = None,
         arr = np.asarray(value)
     except (ValueError, TypeError) as exc:  # ragged nested lists
         raise ValueError(f"{name} must be a rectangular array of numbers ({exc})") from exc
-    if arr.dtype == object or not (np.issubdtype(arr.dtype, np.number) or arr.dtype == bool):
+    kind = arr.dtype.kind  # b bool, i/u integers, f floats, c complex (np.issubdtype's
+    if kind not in "biufc":  # cost was most of a Scene.add_* call's)
         raise TypeError(f"{name} must be numeric, got dtype {arr.dtype}")
-    if np.issubdtype(arr.dtype, np.complexfloating):
+    if kind == "c":
         raise TypeError(f"{name} must be real, got dtype {arr.dtype}")
     arr = arr.astype(dtype, copy=False)
     if last is not None:
@@ -30,7 +31,7 @@ def as_real_array(name: str, value, *, last: tuple[int, ...] | None = None,
         if arr.ndim < n or arr.shape[arr.ndim - n:] != tuple(last):
             want = "(..., " + ", ".join(map(str, last)) + ")"
             raise ValueError(f"{name} must have shape {want}, got {arr.shape}")
-    if finite and not np.all(np.isfinite(arr)):
+    if finite and not np.isfinite(arr).all():
         raise ValueError(f"{name} must be finite (it holds NaN or Inf)")
     return arr
 
