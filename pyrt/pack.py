@@ -141,8 +141,10 @@ def _world_bound(obj: Geometry) -> list[float]:
         c = a @ c + obj.transform[:3, 3]
         r = r * float(np.linalg.norm(a, 2))
     r = r * (1 + 1e-9) + 1e-300
-    # math.hypot: np.linalg.norm of a 3-vector cost half this function (10^5-object scenes)
-    return [r + math.hypot(*c), *c, r]
+    # |c| as _pack_plain_spheres computes it, in the same order (np.linalg.norm of a 3-vector
+    # cost half this function in 10^5-object scenes)
+    x, y, z = (float(v) for v in c)
+    return [r + math.sqrt(x * x + y * y + z * z), x, y, z, r]
 
 
 def _world_plane(prm: list[float], object_from_world: np.ndarray) -> list[float]:
@@ -215,6 +217,28 @@ def _top_level(obj_r: np.ndarray, n_node: int, dtype):
             _placed(tree.node, n_node, 2 + len(free)))
 
 
+def _pack_plain_spheres(objects: tuple[Geometry, ...], obj_i: np.ndarray,
+                        obj_r: np.ndarray) -> np.ndarray:
+    """The rows of the spheres without a transform, all at once (what pack's loop writes for
+    each, the same numbers: 10^6 spheres packed in a fraction of the loop's 8 s); returns
+    which objects those were."""
+    plain = np.array([o.kind == "sphere" and o.transform is None for o in objects], bool)
+    ks = np.flatnonzero(plain)
+    if len(ks) == 0:
+        return plain
+    centre = np.array([objects[k].params["center"] for k in ks], float).reshape(-1, 3)
+    radius = np.array([objects[k].params["radius"] for k in ks], float)
+    obj_i[ks] = [TYPE_IDS["sphere"], 0, 0, 0]
+    obj_r[ks, 12:15] = centre
+    obj_r[ks, PRM] = radius
+    bound = radius * (1 + 1e-9) + 1e-300  # as _world_bound
+    x, y, z = centre.T
+    obj_r[ks, BOUND - 1] = bound + np.sqrt(x * x + y * y + z * z)
+    obj_r[ks, BOUND:BOUND + 3] = centre
+    obj_r[ks, BOUND + 3] = bound
+    return plain
+
+
 def pack(objects: tuple[Geometry, ...], dtype, record_dtype,
          cache: dict | None = None) -> PackedScene:
     """The device buffers of ``objects`` for ``dtype`` kernels. ``cache`` (the Scene's) keeps
@@ -229,7 +253,10 @@ def pack(objects: tuple[Geometry, ...], dtype, record_dtype,
     nodes = [np.zeros((0, 2), np.int32)]
     n_tri = n_node = 0
     placed: dict[int, tuple[int, int]] = {}  # mesh id -> (first face, root node)
+    plain = _pack_plain_spheres(objects, obj_i, obj_r)
     for k, obj in enumerate(objects):
+        if plain[k]:
+            continue
         flags = 0
         if obj.transform is not None:
             flags |= FLAG_TRANSFORM
