@@ -262,6 +262,29 @@ def test_top_level_bvh_gives_the_same_hits_as_the_loop(dtype, rng, monkeypatch):
     assert not np.any(got.geometry_ids == dup + 1)  # the first of the two, never the second
 
 
+def test_plain_spheres_are_packed_like_any_object(rng):
+    """Spheres without a transform are packed all at once (pack._pack_plain_spheres): their
+    records must be those of the per-object path, here taken by spheres with an identity
+    transform (which differ in the transform flag alone), mixed with other objects."""
+    from pyrt import pack
+
+    a, b = pyrt.Scene(), pyrt.Scene()
+    for i, (c, r) in enumerate(zip(rng.uniform(-1e3, 1e3, (300, 3)), rng.uniform(1e-3, 9, 300))):
+        a.add_sphere(c, r)
+        b.add_sphere(c, r, transform=np.eye(4))
+        if i % 50 == 0:  # other kinds between them
+            for s in (a, b):
+                s.add_box(c, c + 1)
+    pa = a._pack(np.dtype(np.float32), np.dtype(np.float64))
+    pb = b._pack(np.dtype(np.float32), np.dtype(np.float64))
+    np.testing.assert_array_equal(pa.obj_r, pb.obj_r)
+    np.testing.assert_array_equal(pa.obj_i[:, 0], pb.obj_i[:, 0])
+    is_sphere = pa.obj_i[:, 0] == pack.TYPE_IDS["sphere"]
+    assert is_sphere.sum() == 300
+    np.testing.assert_array_equal(pb.obj_i[is_sphere, 1], pack.FLAG_TRANSFORM)
+    np.testing.assert_array_equal(pa.obj_i[:, 1:], 0)
+
+
 def test_instances_share_the_mesh_and_hit_like_a_copy(dtype, rng):
     v, f = icosphere(2)
     m = pyrt.math.povray_transform([{"scale": [1, 2, 1]}, {"rotate": [0, 30, 40]},
