@@ -427,6 +427,52 @@ def test_the_scene_keeps_its_own_copy_of_what_was_added(cd):
     assert not s.objects[0].params["center"].flags.writeable
 
 
+def test_add_spheres_adds_what_add_sphere_adds(cd, rng):
+    """add_spheres(centers, radii) is N add_sphere calls: the same packed records, the same
+    hits, consecutive ids; one radius for all, one transform for all; bad arrays named."""
+    c = rng.uniform(-5, 5, (400, 3))
+    r = rng.uniform(0.05, 0.4, 400)
+    move = pyrt.math.povray_translate([1, 2, 3])
+    one, many = pyrt.Scene(), pyrt.Scene()
+    one.add_box([-9, -9, 9], [9, 9, 9.5])
+    many.add_box([-9, -9, 9], [9, 9, 9.5])
+    for ci, ri, k in zip(c, r, range(400)):
+        one.add_sphere(ci, ri, name=f"s{k}", transform=move if k >= 300 else None)
+    ids = many.add_spheres(c[:300], r[:300], names=[f"s{k}" for k in range(300)])
+    ids2 = many.add_spheres(c[300:], r[300:], transform=move,
+                            names=[f"s{k}" for k in range(300, 400)])
+    np.testing.assert_array_equal(np.concatenate([ids, ids2]), np.arange(1, 401))
+    assert [o.name for o in many.objects] == [o.name for o in one.objects]
+    for dt in (np.float32, np.float64):
+        a = one._pack(np.dtype(dt), np.dtype(np.float64))
+        b = many._pack(np.dtype(dt), np.dtype(np.float64))
+        np.testing.assert_array_equal(a.obj_r, b.obj_r)
+        np.testing.assert_array_equal(a.obj_i, b.obj_i)
+    o = rng.uniform(-6, 6, (5000, 3))
+    d = rng.normal(size=(5000, 3))
+    ha = one.cast_rays(origins=o, directions=d, device=cd)
+    hb = many.cast_rays(origins=o, directions=d, device=cd)
+    for key in ha:
+        np.testing.assert_array_equal(ha[key], hb[key], err_msg=key)
+    assert 0.05 < ha.hit.mean() < 0.95
+    same = pyrt.Scene()
+    same.add_spheres(c[:3], 0.5)
+    assert [ob.params["radius"] for ob in same.objects] == [0.5] * 3
+    assert len(pyrt.Scene().add_spheres(np.zeros((0, 3)), 1.0)) == 0
+    with pytest.raises(ValueError, match="centers must have shape"):
+        pyrt.Scene().add_spheres(c[0], 1.0)
+    with pytest.raises(ValueError, match="radii must be one radius or 3"):
+        pyrt.Scene().add_spheres(c[:3], [1.0, 2.0])
+    with pytest.raises(ValueError, match="radii must be > 0, got -1.0 at index 1"):
+        pyrt.Scene().add_spheres(c[:3], [1.0, -1.0, 2.0])
+    with pytest.raises(ValueError, match="radii must be finite"):
+        pyrt.Scene().add_spheres(c[:3], np.nan)
+    with pytest.raises(ValueError, match="names must be None or 3 strings"):
+        pyrt.Scene().add_spheres(c[:3], 1.0, names=["a"])
+    with pytest.raises(TypeError, match=r"names\[1\] must be a string"):
+        pyrt.Scene().add_spheres(c[:3], 1.0, names=["a", 2, "c"])
+
+
 def test_plane_uv_is_measured_in_object_space_under_a_transform(dtype, cd):
     """The plane is met in world space (plane.cl); its uv must still be the hit point's object-
     space coordinates along the plane's fixed frame (u = N̂ × x̂ normalised, v = N̂ × u)."""
