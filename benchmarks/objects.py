@@ -18,8 +18,7 @@ from pyrt import pack
 def spheres(n: int, seed: int = 0) -> pyrt.Scene:
     rng = np.random.default_rng(seed)
     scene = pyrt.Scene()
-    for c, r in zip(rng.uniform(-10, 10, (n, 3)), rng.uniform(0.05, 0.3, n)):
-        scene.add_sphere(c, r)
+    scene.add_spheres(rng.uniform(-10, 10, (n, 3)), rng.uniform(0.05, 0.3, n))
     return scene
 
 
