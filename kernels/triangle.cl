@@ -329,23 +329,31 @@ PYRT_FN void pyrt_prefetch_faces(__global const real *tri_r, __global const real
         real pyrt_stack_near[PYRT_BVH_STACK]; /* a lower bound of each one's entry */      \
         int pyrt_sp = 0;                                                                    \
         realv pyrt_entry;                                                                   \
-        int pyrt_nx = pyrt_near_slab((INV).x), pyrt_ny = pyrt_near_slab((INV).y),           \
-            pyrt_nz = pyrt_near_slab((INV).z);                                              \
-        bool pyrt_ordered = pyrt_nx >= 0 && pyrt_ny >= 0 && pyrt_nz >= 0;                   \
-        real pyrt_ox = pyrt_lane0((O).x), pyrt_oy = pyrt_lane0((O).y),                      \
-             pyrt_oz = pyrt_lane0((O).z);                                                   \
-        /* one lane: its own ordered test is scalar already, and cheaper than the span's   \
-         * two ends (single-ray walks +10 %) */                                             \
-        bool pyrt_shared = PYRT_LANES > 1 && pyrt_ordered && v3_uniform_lanes((O));        \
-        pyrt_inv_span pyrt_span = {0};                                                      \
-        real pyrt_hi = R(0.0); /* the largest active window end: T_HI changes in leaves */  \
-        if (pyrt_shared) {                                                                  \
-            pyrt_span = pyrt_span_of((INV), (ACTIVE), (T_LO));                              \
-            pyrt_hi = pyrt_reduce_max_real((ACTIVE) ? (T_HI) : (realv)(-INFINITY));         \
-        }                                                                                   \
+        /* the root's box first: the set-up below is for packets that meet it */            \
         int pyrt_cur = pyrt_any((ACTIVE) && pyrt_box_hit(pyrt_node(bvh, (ROOT)), (O), (INV), \
                                                          (T_LO), (T_HI), &pyrt_entry))      \
                            ? (ROOT) : -1;                                                   \
+        int pyrt_nx = -1, pyrt_ny = -1, pyrt_nz = -1;                                       \
+        bool pyrt_shared = false;                                                           \
+        real pyrt_ox = R(0.0), pyrt_oy = R(0.0), pyrt_oz = R(0.0);                          \
+        pyrt_inv_span pyrt_span = {0};                                                      \
+        real pyrt_hi = R(0.0); /* the largest active window end: T_HI changes in leaves */  \
+        if (pyrt_cur >= 0) {                                                                \
+            pyrt_nx = pyrt_near_slab((INV).x);                                              \
+            pyrt_ny = pyrt_near_slab((INV).y);                                              \
+            pyrt_nz = pyrt_near_slab((INV).z);                                              \
+            pyrt_ox = pyrt_lane0((O).x), pyrt_oy = pyrt_lane0((O).y);                       \
+            pyrt_oz = pyrt_lane0((O).z);                                                    \
+            /* one lane: its own ordered test is scalar already, and cheaper than the      \
+             * span's two ends (single-ray walks +10 %) */                                  \
+            pyrt_shared = PYRT_LANES > 1 && pyrt_nx >= 0 && pyrt_ny >= 0 && pyrt_nz >= 0 && \
+                          v3_uniform_lanes((O));                                            \
+            if (pyrt_shared) {                                                              \
+                pyrt_span = pyrt_span_of((INV), (ACTIVE), (T_LO));                          \
+                pyrt_hi = pyrt_reduce_max_real((ACTIVE) ? (T_HI) : (realv)(-INFINITY));     \
+            }                                                                               \
+        }                                                                                   \
+        bool pyrt_ordered = pyrt_nx >= 0 && pyrt_ny >= 0 && pyrt_nz >= 0;                   \
         while (pyrt_cur >= 0) {                                                             \
             __global const real *pyrt_n = pyrt_node(bvh, pyrt_cur);                         \
             int pyrt_a = pyrt_node_child(pyrt_n, 0), pyrt_b = pyrt_node_child(pyrt_n, 1);   \
