@@ -334,7 +334,7 @@ PYRT_FN void pyrt_prefetch_faces(__global const real *tri_r, __global const real
                                                          (T_LO), (T_HI), &pyrt_entry))      \
                            ? (ROOT) : -1;                                                   \
         int pyrt_nx = -1, pyrt_ny = -1, pyrt_nz = -1;                                       \
-        bool pyrt_shared = false;                                                           \
+        bool pyrt_ordered = false, pyrt_shared = false;                                     \
         real pyrt_ox = R(0.0), pyrt_oy = R(0.0), pyrt_oz = R(0.0);                          \
         pyrt_inv_span pyrt_span = {0};                                                      \
         real pyrt_hi = R(0.0); /* the largest active window end: T_HI changes in leaves */  \
@@ -346,14 +346,13 @@ PYRT_FN void pyrt_prefetch_faces(__global const real *tri_r, __global const real
             pyrt_oz = pyrt_lane0((O).z);                                                    \
             /* one lane: its own ordered test is scalar already, and cheaper than the      \
              * span's two ends (single-ray walks +10 %) */                                  \
-            pyrt_shared = PYRT_LANES > 1 && pyrt_nx >= 0 && pyrt_ny >= 0 && pyrt_nz >= 0 && \
-                          v3_uniform_lanes((O));                                            \
+            pyrt_ordered = pyrt_nx >= 0 && pyrt_ny >= 0 && pyrt_nz >= 0;                    \
+            pyrt_shared = PYRT_LANES > 1 && pyrt_ordered && v3_uniform_lanes((O));          \
             if (pyrt_shared) {                                                              \
                 pyrt_span = pyrt_span_of((INV), (ACTIVE), (T_LO));                          \
                 pyrt_hi = pyrt_reduce_max_real((ACTIVE) ? (T_HI) : (realv)(-INFINITY));     \
             }                                                                               \
         }                                                                                   \
-        bool pyrt_ordered = pyrt_nx >= 0 && pyrt_ny >= 0 && pyrt_nz >= 0;                   \
         while (pyrt_cur >= 0) {                                                             \
             __global const real *pyrt_n = pyrt_node(bvh, pyrt_cur);                         \
             int pyrt_a = pyrt_node_child(pyrt_n, 0), pyrt_b = pyrt_node_child(pyrt_n, 1);   \
@@ -411,7 +410,7 @@ PYRT_FN void pyrt_prefetch_faces(__global const real *tri_r, __global const real
                 int pyrt_far = pyrt_na <= pyrt_nb ? pyrt_b : pyrt_a;                        \
                 pyrt_cur = pyrt_na <= pyrt_nb ? pyrt_a : pyrt_b;                            \
                 if (pyrt_sp < PYRT_BVH_STACK) {                                             \
-                    pyrt_stack_near[pyrt_sp] = pyrt_na <= pyrt_nb ? pyrt_nb : pyrt_na;      \
+                    pyrt_stack_near[pyrt_sp] = PYRT_MAX1(pyrt_na, pyrt_nb); /* the far's */ \
                     pyrt_stack[pyrt_sp++] = pyrt_far;                                       \
                 }                                                                           \
             } else if (pyrt_ga) {                                                           \
