@@ -140,11 +140,21 @@ def _world_bound(obj: Geometry) -> list[float]:
         a = obj.transform[:3, :3]
         c = a @ c + obj.transform[:3, 3]
         r = r * float(np.linalg.norm(a, 2))
-    r = r * (1 + 1e-9) + 1e-300
-    # |c| as _pack_plain_spheres computes it, in the same order (np.linalg.norm of a 3-vector
-    # cost half this function in 10^5-object scenes)
+    r = _widened(r)
     x, y, z = (float(v) for v in c)
-    return [r + math.sqrt(x * x + y * y + z * z), x, y, z, r]
+    return [r + _length(x, y, z, math.sqrt), x, y, z, r]
+
+
+def _widened(radius):
+    """A bounding radius (float or array) made a little larger against rounding."""
+    return radius * (1 + 1e-9) + 1e-300
+
+
+def _length(x, y, z, sqrt):
+    """|(x, y, z)| for floats (math.sqrt) or arrays (np.sqrt), the same operations in the
+    same order either way (np.linalg.norm of a 3-vector cost half of _world_bound in 10^5-object
+    scenes)."""
+    return sqrt(x * x + y * y + z * z)
 
 
 def _world_plane(prm: list[float], object_from_world: np.ndarray) -> list[float]:
@@ -231,9 +241,8 @@ def _pack_plain_spheres(objects: tuple[Geometry, ...], obj_i: np.ndarray,
     obj_i[ks] = [TYPE_IDS["sphere"], 0, 0, 0]
     obj_r[ks, 12:15] = centre
     obj_r[ks, PRM] = radius
-    bound = radius * (1 + 1e-9) + 1e-300  # as _world_bound
-    x, y, z = centre.T
-    obj_r[ks, BOUND - 1] = bound + np.sqrt(x * x + y * y + z * z)
+    bound = _widened(radius)  # as _world_bound
+    obj_r[ks, BOUND - 1] = bound + _length(*centre.T, np.sqrt)
     obj_r[ks, BOUND:BOUND + 3] = centre
     obj_r[ks, BOUND + 3] = bound
     return plain

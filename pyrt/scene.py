@@ -89,11 +89,11 @@ class Scene:
             names = [None] * n
         elif isinstance(names, str) or len(names) != n:
             raise ValueError(f"names must be None or {n} strings (one per center)")
-        bad_name = next((i for i, x in enumerate(names) if x is not None and
-                         not isinstance(x, str)), None)
-        if bad_name is not None:
-            raise TypeError(f"names[{bad_name}] must be a string or None, not "
-                            f"{type(names[bad_name]).__name__}")
+        for i, x in enumerate(names):
+            try:
+                g.name_of(x)
+            except TypeError as exc:
+                raise TypeError(f"names[{i}]: {exc}") from None
         m = _owned(g.transform_matrix(transform))
         rows = _owned(c)  # one copy; each sphere's centre is a row of it
         first = len(self._objects)

@@ -469,7 +469,7 @@ def test_add_spheres_adds_what_add_sphere_adds(cd, rng):
         pyrt.Scene().add_spheres(c[:3], np.nan)
     with pytest.raises(ValueError, match="names must be None or 3 strings"):
         pyrt.Scene().add_spheres(c[:3], 1.0, names=["a"])
-    with pytest.raises(TypeError, match=r"names\[1\] must be a string"):
+    with pytest.raises(TypeError, match=r"names\[1\]: name must be a string"):
         pyrt.Scene().add_spheres(c[:3], 1.0, names=["a", 2, "c"])
 
 
