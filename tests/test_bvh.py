@@ -199,6 +199,31 @@ def test_exact_ties_go_to_the_lower_face():
     assert h.primitive_ids[()] == 0
 
 
+def test_exact_ties_in_camera_packets_go_to_the_lower_face_and_object(dtype):
+    """A camera's image of a mesh whose every face is there twice (faces k and k + n), in two
+    copies of the mesh: each ray meets four crossings at exactly one t, and the lower face
+    index of the lower geometry id wins, in 4x4 tiles of rays that share their origin (the
+    walk's shared-origin box tests and face set-up) as for single rays; the faces are about a
+    pixel each, so that a tile's lanes reach different leaves."""
+    v, f = icosphere(3)
+    twice = np.concatenate([f, f])  # face k of f is faces k and k + n
+    scene = pyrt.Scene()
+    scene.add_mesh(v, twice)
+    scene.add_mesh(v, twice)
+    once = pyrt.Scene()
+    once.add_mesh(v, f)
+    y, x = np.mgrid[-0.45:0.45:64j, -0.45:0.45:64j]
+    d = np.stack([x, y, np.ones_like(x)], axis=-1).astype(dtype)
+    origin = np.array([0.1, -0.2, -3.0], dtype)
+    got = scene.cast_rays(origins=origin, directions=d, dtype=dtype)
+    want = once.cast_rays(origins=origin, directions=d, dtype=dtype)
+    assert 0.3 < want.hit.mean() < 0.9
+    np.testing.assert_array_equal(got.hit, want.hit)
+    np.testing.assert_array_equal(got.t_hit, want.t_hit)
+    np.testing.assert_array_equal(got.geometry_ids[got.hit], 0)
+    np.testing.assert_array_equal(got.primitive_ids, want.primitive_ids)
+
+
 def test_empty_and_tiny_meshes():
     scene = pyrt.Scene()
     scene.add_mesh(np.zeros((3, 3)), np.zeros((0, 3), int))
