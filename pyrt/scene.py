@@ -58,9 +58,13 @@ class Scene:
         record = g.Geometry(kind, params, _owned(g.transform_matrix(transform)),
                             g.name_of(name))
         self._objects.append(record)
+        self._changed()
+        return len(self._objects) - 1
+
+    def _changed(self) -> None:
+        """After objects were added: a new version, and nothing packed for the old one kept."""
         self._version += 1
         self._packed.clear()
-        return len(self._objects) - 1
 
     # -- primitives --------------------------------------------------------------------------
     def add_sphere(self, center, radius, *, transform=None, name=None) -> int:
@@ -89,19 +93,19 @@ class Scene:
             names = [None] * n
         elif isinstance(names, str) or len(names) != n:
             raise ValueError(f"names must be None or {n} strings (one per center)")
+        checked = []
         for i, x in enumerate(names):
             try:
-                g.name_of(x)
+                checked.append(g.name_of(x))
             except TypeError as exc:
                 raise TypeError(f"names[{i}]: {exc}") from None
         m = _owned(g.transform_matrix(transform))
         rows = _owned(c)  # one copy; each sphere's centre is a row of it
         first = len(self._objects)
         self._objects.extend(g.Geometry("sphere", {"center": rows[i], "radius": float(r[i])}, m,
-                                        names[i]) for i in range(n))
+                                        checked[i]) for i in range(n))
         if n:
-            self._version += 1
-            self._packed.clear()
+            self._changed()
         return np.arange(first, first + n, dtype=np.int64)
 
     def add_plane(self, normal, distance, *, transform=None, name=None) -> int:
