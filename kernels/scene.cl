@@ -444,11 +444,16 @@ PYRT_FN void pyrt_offer(pyrt_best *b, realv t, realv tl, int k, int type, idxv p
 PYRT_FN void pyrt_offer_face(pyrt_best *b, realv t, int k, int f, vec2 bary, realv t_min,
                              __global const int *tri_face, __global const real *tri_r)
 {
-    if (!pyrt_any(t > t_min && t <= b->t)) /* NaN (no crossing) fails both */
+    maskv in_window = t > t_min && t <= b->t; /* NaN (no crossing) fails both */
+    if (!pyrt_any(in_window))
         return;
-    maskv better = t > t_min && (t < b->t || (t == b->t && (idxv)k < b->k));
+    maskv better = in_window && t < b->t;
     int face = tri_face[f];
-    better = better || (t > t_min && t == b->t && b->k == (idxv)k && (idxv)face < b->part);
+    /* the tie rules only where some lane ties (rays through shared edges and vertices) */
+    maskv tie = in_window && t == b->t;
+    if (pyrt_any(tie))
+        better = better ||
+                 (tie && ((idxv)k < b->k || (b->k == (idxv)k && (idxv)face < b->part)));
     if (!pyrt_any(better))
         return;
     b->t = better ? t : b->t;

@@ -222,14 +222,23 @@ def test_window_boundaries_are_open(cd):
 
 
 def test_bad_rays_miss(cd):
-    s = single("sphere")
-    o = np.array([[0, 0, -5], [np.nan, 0, -5], [0, 0, -5], [0, 0, np.inf]], float)
-    d = np.array([[0, 0, 1], [0, 0, 1], [0, 0, 0], [0, 0, 1]], float)
-    for dt in (np.float32, np.float64):
-        h = s.cast_rays(origins=o, directions=d, dtype=dt, device=cd)
-        assert list(h.hit) == [True, False, False, False]
-        assert list(s.count_intersections(origins=o, directions=d, dtype=dt, device=cd)) == \
-            [2, 0, 0, 0]
+    # a non-finite component anywhere, or a zero direction: no hit; a huge finite origin and a
+    # tiny non-zero direction are ordinary rays (float32 squares |d|: 1e-15, not 1e-20)
+    o = np.array([[0, 0, -5], [np.nan, 0, -5], [0, 0, -5], [0, 0, np.inf], [0, -np.inf, -5],
+                  [0, 0, -5], [0, 0, -5], [0, 0, -5], [0, 0, -1e30], [0, 0, -5]], float)
+    d = np.array([[0, 0, 1], [0, 0, 1], [0, 0, 0], [0, 0, 1], [0, 0, 1], [0, np.nan, 1],
+                  [np.inf, 0, 1], [0, 0, -np.inf], [0, 0, 1], [0, 0, 1e-15]], float)
+    expected = [True, False, False, False, False, False, False, False, True, True]
+    for kind in ("sphere", "box", "torus", "triangle", "mesh"):
+        s = single(kind)
+        for dt in (np.float32, np.float64):
+            h = s.cast_rays(origins=o, directions=d, dtype=dt, device=cd)
+            assert list(h.hit) == expected, (kind, dt)
+            assert list(s.test_occlusions(origins=o, directions=d, dtype=dt, device=cd)) == \
+                expected, (kind, dt)
+            if kind == "sphere":
+                assert list(s.count_intersections(origins=o, directions=d, dtype=dt,
+                                                  device=cd)) == [2 * e for e in expected]
 
 
 def test_empty_batch_and_empty_scene(cd):

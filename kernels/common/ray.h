@@ -23,11 +23,16 @@ PYRT_FN maskv pyrt_t_in_window(realv t, realv t_min, realv t_max)
     return t > t_min && t < t_max;
 }
 
-/* A ray with a non-finite component or a zero direction can hit nothing. */
+/* A ray with a non-finite component or a zero direction can hit nothing. In floating-point
+ * compares, not integer bit tests (six 64-bit mask tests cost a 16-lane AVX2 build about 100
+ * instructions a packet): x − x is 0 for finite x and NaN for ±∞ and NaN, and a sum of
+ * magnitudes is 0 only where each is (no underflow from adding non-negative numbers). */
 PYRT_FN maskv pyrt_ray_valid(pyrt_ray r)
 {
-    return v3_isfinite(r.o) && v3_isfinite(r.d) &&
-           (r.d.x != R(0.0) || r.d.y != R(0.0) || r.d.z != R(0.0));
+    realv nan_if_not_finite = ((r.o.x - r.o.x) + (r.o.y - r.o.y)) + ((r.o.z - r.o.z) +
+                              (r.d.x - r.d.x)) + ((r.d.y - r.d.y) + (r.d.z - r.d.z));
+    realv d_size = pyrt_fabs(r.d.x) + pyrt_fabs(r.d.y) + pyrt_fabs(r.d.z);
+    return nan_if_not_finite == R(0.0) && d_size > R(0.0);
 }
 
 /* The ray in an object's frame, moved along itself next to the object's reference point c:
