@@ -185,11 +185,13 @@ PYRT_FN int pyrt_node_child(__global const real *n, int j)
 #endif
 }
 
-/* 1/d with zero components mapped to a large finite value of their sign: slab distances then
- * stay finite, never 0·inf = NaN, for rays parallel to a box face. */
+/* 1/d with zero components mapped to the largest finite value of their sign: a slab distance
+ * is then never 0·inf = NaN for a ray parallel to a box face (0 on the face, ±inf or huge off
+ * it). Not a smaller "big" one: with 1e30, an axis-parallel ray of length 1e-30 (t ~ 1e30 at
+ * the box) ended its parallel slabs before reaching the box and missed every mesh face. */
 PYRT_FN vec3 pyrt_slab_inverse(vec3 d)
 {
-    const real big = R(1e30);
+    const real big = REAL_MAX;
     realv x = d.x != R(0.0) ? R(1.0) / d.x : pyrt_copysign((realv)big, d.x);
     realv y = d.y != R(0.0) ? R(1.0) / d.y : pyrt_copysign((realv)big, d.y);
     realv z = d.z != R(0.0) ? R(1.0) / d.z : pyrt_copysign((realv)big, d.z);

@@ -241,6 +241,25 @@ def test_bad_rays_miss(cd):
                                                   device=cd)) == [2 * e for e in expected]
 
 
+@pytest.mark.parametrize("kind", ["sphere", "box", "torus", "cylinder", "triangle", "mesh"])
+def test_short_and_long_directions_give_the_unit_rays_hits(kind, cd):
+    # t is in units of |d|: scaling d by a power of ten scales t inversely, across the range
+    # the README promises (float32 1e-18..1e18, float64 1e-140..1e140). Axis-parallel rays:
+    # the mesh walk's slab inverse of a zero component once capped at 1e30 made rays of length
+    # 1e-30 miss every face.
+    s = single(kind)
+    o = np.array([[0.05, -0.02, -5.0], [0.0, 0.0, -5.0], [-5.0, 0.0, 0.02]])
+    d = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
+    for dt, scales in ((np.float32, (1e-18, 1e18)), (np.float64, (1e-30, 1e-140, 1e140))):
+        unit = s.cast_rays(origins=o, directions=d, dtype=dt, device=cd)
+        assert unit.hit.all()
+        for k in scales:
+            h = s.cast_rays(origins=o, directions=d * k, dtype=dt, device=cd)
+            assert list(h.hit) == list(unit.hit), (kind, dt, k)
+            np.testing.assert_allclose(h.t_hit.astype(float) * k, unit.t_hit, rtol=1e-6)
+            assert list(h.primitive_ids) == list(unit.primitive_ids)
+
+
 def test_empty_batch_and_empty_scene(cd):
     h = single("sphere").cast_rays(origins=np.zeros((0, 3)), directions=np.zeros((0, 3)))
     assert h.t_hit.shape == (0,) and h.primitive_normals.shape == (0, 3)
