@@ -260,6 +260,31 @@ def test_short_and_long_directions_give_the_unit_rays_hits(kind, cd):
             assert list(h.primitive_ids) == list(unit.primitive_ids)
 
 
+def test_short_axis_parallel_rays_in_a_scene_with_a_top_level_bvh(cd):
+    # the top-level walk over objects' boxes shares the mesh walk's slab inverse: with it
+    # capped at 1e30, 853 of 1,238 hits of these float64 rays of length 1e-30 were lost
+    rng = np.random.default_rng(3)
+    s = pyrt.Scene()
+    for _ in range(300):  # pack.TOP_LEVEL_MIN (256) bounded objects or more
+        s.add_sphere(rng.uniform(-5, 5, 3), rng.uniform(0.1, 0.5))
+    for _ in range(100):
+        lo = rng.uniform(-5, 5, 3)
+        s.add_box(lo, lo + rng.uniform(0.1, 1, 3))
+    n = 2000
+    o = rng.uniform(-6, 6, (n, 3))
+    d = np.zeros((n, 3))
+    d[np.arange(n), rng.integers(0, 3, n)] = rng.choice([-1.0, 1.0], n)
+    for dt, k in ((np.float32, 1e-18), (np.float64, 1e-30)):
+        unit = s.cast_rays(origins=o, directions=d, dtype=dt, device=cd)
+        short = s.cast_rays(origins=o, directions=d * k, dtype=dt, device=cd)
+        assert unit.hit.sum() > n // 5
+        assert np.array_equal(short.hit, unit.hit)
+        assert np.array_equal(short.geometry_ids, unit.geometry_ids)
+        # t from a recentred origin: errors of the scene's size (10), not of t's
+        np.testing.assert_allclose(short.t_hit[unit.hit].astype(float) * k, unit.t_hit[unit.hit],
+                                   rtol=1e-6, atol=1e-5 if dt == np.float32 else 1e-13)
+
+
 def test_empty_batch_and_empty_scene(cd):
     h = single("sphere").cast_rays(origins=np.zeros((0, 3)), directions=np.zeros((0, 3)))
     assert h.t_hit.shape == (0,) and h.primitive_normals.shape == (0, 3)
