@@ -100,10 +100,6 @@ PYRT_FN vec3 v3_select(maskv c, vec3 a, vec3 b)
 }
 /* Component k (0, 1, 2; per lane) of v, for code that picks an axis. */
 PYRT_FN realv v3_comp(vec3 v, idxv k) { return k == 0 ? v.x : (k == 1 ? v.y : v.z); }
-PYRT_FN maskv v3_isfinite(vec3 v)
-{
-    return pyrt_isfinite(v.x) && pyrt_isfinite(v.y) && pyrt_isfinite(v.z);
-}
 
 /* The 3 reals at p, the same in every lane. */
 PYRT_FN vec3 v3_uniform(__global const real *p)

@@ -24,9 +24,9 @@ PYRT_FN maskv pyrt_t_in_window(realv t, realv t_min, realv t_max)
 }
 
 /* A ray with a non-finite component or a zero direction can hit nothing. In floating-point
- * compares, not integer bit tests (six 64-bit mask tests cost a 16-lane AVX2 build about 100
- * instructions a packet): x − x is 0 for finite x and NaN for ±∞ and NaN, and a sum of
- * magnitudes is 0 only where each is (no underflow from adding non-negative numbers). */
+ * compares, not integer bit tests (six of them on 64-bit masks cost the float64 build about
+ * 100 AVX2 instructions a packet of 8): x − x is 0 for finite x and NaN for ±∞ and NaN, and a
+ * sum of magnitudes is 0 only where each is (no underflow from adding non-negative numbers). */
 PYRT_FN maskv pyrt_ray_valid(pyrt_ray r)
 {
     realv nan_if_not_finite = ((r.o.x - r.o.x) + (r.o.y - r.o.y)) + ((r.o.z - r.o.z) +
