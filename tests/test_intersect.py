@@ -241,6 +241,19 @@ def test_bad_rays_miss(cd):
                                                   device=cd)) == [2 * e for e in expected]
 
 
+def assert_scaled_rays_hit_as_unit_rays(s, o, d, dt, k, cd, atol=0.0):
+    """Rays o + t·(k·d) against the same rays with d: the same hits and ids, t scaled by 1/k
+    (t is in units of |d|)."""
+    unit = s.cast_rays(origins=o, directions=d, dtype=dt, device=cd)
+    scaled = s.cast_rays(origins=o, directions=d * k, dtype=dt, device=cd)
+    assert list(scaled.hit) == list(unit.hit), (dt, k)
+    np.testing.assert_array_equal(scaled.geometry_ids, unit.geometry_ids)
+    np.testing.assert_array_equal(scaled.primitive_ids, unit.primitive_ids)
+    np.testing.assert_allclose(scaled.t_hit[unit.hit].astype(float) * k, unit.t_hit[unit.hit],
+                               rtol=1e-6, atol=atol)
+    return unit
+
+
 @pytest.mark.parametrize("kind", ["sphere", "box", "torus", "cylinder", "triangle", "mesh"])
 def test_short_and_long_directions_give_the_unit_rays_hits(kind, cd):
     # t is in units of |d|: scaling d by a power of ten scales t inversely, across the range
@@ -251,13 +264,9 @@ def test_short_and_long_directions_give_the_unit_rays_hits(kind, cd):
     o = np.array([[0.05, -0.02, -5.0], [0.0, 0.0, -5.0], [-5.0, 0.0, 0.02]])
     d = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
     for dt, scales in ((np.float32, (1e-18, 1e18)), (np.float64, (1e-30, 1e-140, 1e140))):
-        unit = s.cast_rays(origins=o, directions=d, dtype=dt, device=cd)
-        assert unit.hit.all()
         for k in scales:
-            h = s.cast_rays(origins=o, directions=d * k, dtype=dt, device=cd)
-            assert list(h.hit) == list(unit.hit), (kind, dt, k)
-            np.testing.assert_allclose(h.t_hit.astype(float) * k, unit.t_hit, rtol=1e-6)
-            assert list(h.primitive_ids) == list(unit.primitive_ids)
+            unit = assert_scaled_rays_hit_as_unit_rays(s, o, d, dt, k, cd)
+            assert unit.hit.all()
 
 
 def test_short_axis_parallel_rays_in_a_scene_with_a_top_level_bvh(cd):
@@ -276,14 +285,10 @@ def test_short_axis_parallel_rays_in_a_scene_with_a_top_level_bvh(cd):
     d = np.zeros((n, 3))
     d[np.arange(n), rng.integers(0, 3, n)] = rng.choice([-1.0, 1.0], n)
     for dt, k in ((np.float32, 1e-18), (np.float64, 1e-30)):
-        unit = s.cast_rays(origins=o, directions=d, dtype=dt, device=cd)
-        short = s.cast_rays(origins=o, directions=d * k, dtype=dt, device=cd)
-        assert unit.hit.sum() > n // 5
-        assert np.array_equal(short.hit, unit.hit)
-        assert np.array_equal(short.geometry_ids, unit.geometry_ids)
         # t from a recentred origin: errors of the scene's size (10), not of t's
-        np.testing.assert_allclose(short.t_hit[unit.hit].astype(float) * k, unit.t_hit[unit.hit],
-                                   rtol=1e-6, atol=1e-5 if dt == np.float32 else 1e-13)
+        unit = assert_scaled_rays_hit_as_unit_rays(s, o, d, dt, k, cd,
+                                                   atol=1e-5 if dt == np.float32 else 1e-13)
+        assert unit.hit.sum() > n // 5
 
 
 def test_empty_batch_and_empty_scene(cd):
