@@ -249,7 +249,7 @@ def main(argv=None) -> None:
           f"({verdict(worst_ref_ratio >= 5)})")
     small_batches(repeat)
     from . import torus  # the torus section of issue 4, side by side in the same run
-    m = max(1 << 16, n // 4)
+    m = max(torus.MIN_RAYS, n // 4)
     print(f"\ntorus (R = 1, r = 0.25), {m} rays aimed at its bounding box:")
     torus.report(m, repeat)
 

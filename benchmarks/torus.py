@@ -21,6 +21,11 @@ from . import numba_baselines
 from .intersect import interleaved_rates, median_rate, pyrt_workloads
 
 BIG, SMALL = 1.0, 0.25
+# Fewer rays than this bias the float64 ratio toward pyrt: numba's call overhead, and its
+# OpenMP workers' wake-up after the untimed pause, weigh on short batches (measured, 2^18 rays
+# timed in turns with pyrt: numba 13.9 Mrays/s, alone 17.7; 2^20 rays: 20.0 and 20.1), so the
+# quick run has fewer repeats, not fewer rays.
+MIN_RAYS = 1 << 20
 
 
 def torus_rays(n: int, dtype, seed: int = 4):
@@ -74,9 +79,9 @@ def open3d_rates(o, d, repeat, t_ref_sample, m):
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--quick", action="store_true", help="2^18 rays, 3 repeats")
+    parser.add_argument("--quick", action="store_true", help="3 repeats instead of 5")
     args = parser.parse_args(argv)
-    n = 1 << 18 if args.quick else 1 << 20
+    n = MIN_RAYS
     repeat = 3 if args.quick else 5
     print(f"{n} rays, median of {repeat}; Mrays/s")
     report(n, repeat)
