@@ -271,8 +271,8 @@ def test_short_and_long_directions_give_the_unit_rays_hits(kind, cd):
 
 def test_short_axis_parallel_rays_in_a_scene_with_a_top_level_bvh(cd):
     # the top-level walk over objects' boxes shares the mesh walk's slab inverse: with it
-    # capped at 1e30, 4,000 such float64 rays of length 1e-30 in this scene lost 853 of their
-    # 1,238 hits
+    # capped at 1e30, this test's 2,000 float64 rays of length 1e-30 lost 452 of their 660
+    # hits (the float32 case passed either way)
     rng = np.random.default_rng(3)
     s = pyrt.Scene()
     for _ in range(300):  # pack.TOP_LEVEL_MIN (256) bounded objects or more
