@@ -1,10 +1,20 @@
 """Bounding volume hierarchies over triangles, built without a Python loop per node.
 
-A linear BVH (Lauterbach et al. 2009, Karras 2012): triangles sorted along a 63-bit Morton curve
-of their centroids; each node splits its contiguous range where the highest differing bit of
-the range's first and last codes flips (found for every node of a level at once with one
-``searchsorted``), ranges of at most ``LEAF_SIZE`` triangles become leaves, and boxes are formed
-bottom-up level by level. Cost: a sort plus one vectorised pass per tree level.
+Two builders make the same kind of tree: every node a contiguous range of the reordered items,
+built top-down one whole level at a time.
+
+* ``"sah"`` (meshes): each node splits where the surface area heuristic says, binned (Wald
+  2007): a kernel (kernels/bvh_build.cl, on the CPU OpenCL device) bins the box centres of a
+  whole level's nodes along each axis, picks each node's cheapest bin boundary and partitions
+  its items in place. A node of up to ``LEAF_SIZE`` items stays a leaf unless splitting it
+  costs less, counting a node visit as ``SAH_NODE_COST`` face tests.
+* ``"morton"`` (the top level over objects; meshes where no CPU OpenCL device exists): a
+  linear BVH (Lauterbach et al. 2009, Karras 2012): items sorted along a 63-bit Morton curve
+  of their centres; each node splits its range where the highest differing bit of the
+  range's first and last codes flips (found for every node of a level at once with one
+  ``searchsorted``); ranges of at most ``leaf_size`` items become leaves.
+
+Boxes are formed bottom-up level by level, in float64, from the items' own boxes.
 
 Layout (pack.py places it in the kernels' node records, kernels/triangle.cl): node k has the
 box ``box[k] = (lo xyz, hi xyz)`` and ``node[k] = (a, b)``: an inner node has children a and
@@ -17,9 +27,18 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pyopencl as cl
 
 LEAF_SIZE = 8
 MAX_DEPTH = 127  # the traversal stack (kernels/triangle.cl, PYRT_BVH_STACK) holds 128
+# A node visit (two child boxes for a packet) against one face test, in the SAH's cost: what
+# a camera packet's walk pays here, about 70 instructions for the pair against 120 a face; 4
+# made the closest hits of icospheres of 82k and 1.3M faces fastest (against 1 and 8).
+SAH_NODE_COST = 4.0
+# Below this depth SAH splits give way to middle splits: a pathological mesh (ever more
+# lopsided splits) cannot outgrow the kernels' stack.
+SAH_MAX_DEPTH = 64
+METHODS = ("sah", "morton")
 _BITS = 21  # per axis: 63-bit Morton codes
 
 
@@ -72,24 +91,31 @@ def _highest_bit(x: np.ndarray) -> np.ndarray:
                     np.floor(np.log2(np.maximum(lo, 1)))).astype(np.int64)
 
 
-def build(triangles: np.ndarray) -> BVH:
-    """The BVH of ``triangles`` (F, 3, 3) float (F ≥ 1); boxes in float64."""
+def build(triangles: np.ndarray, method: str = "sah") -> BVH:
+    """The BVH of ``triangles`` (F, 3, 3) float (F ≥ 1); boxes in float64. ``method``: one of
+    ``METHODS`` (the module docstring)."""
     tri = np.asarray(triangles)
     # elementwise over the 3 vertices: a reduction over the middle axis is 10x slower
     tri_lo = np.asarray(np.minimum(np.minimum(tri[:, 0], tri[:, 1]), tri[:, 2]), np.float64)
     tri_hi = np.asarray(np.maximum(np.maximum(tri[:, 0], tri[:, 1]), tri[:, 2]), np.float64)
-    return build_boxes(tri_lo, tri_hi)
+    return build_boxes(tri_lo, tri_hi, method=method)
 
 
-def build_boxes(lo: np.ndarray, hi: np.ndarray, leaf_size: int = LEAF_SIZE) -> BVH:
-    """The BVH of items with boxes ``lo``, ``hi`` (F, 3) float64 (F ≥ 1), sorted by the Morton
-    codes of the box centres."""
+def build_boxes(lo: np.ndarray, hi: np.ndarray, leaf_size: int = LEAF_SIZE,
+                method: str = "morton") -> BVH:
+    """The BVH of items with boxes ``lo``, ``hi`` (F, 3) float64 (F ≥ 1), split by ``method``
+    (the module docstring)."""
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, not {method!r}")
     lo, hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)
-    codes = morton_codes(lo, hi)
-    order = np.argsort(codes, kind="stable")
-    codes = codes[order]
+    built = _sah_levels(lo, hi, leaf_size) if method == "sah" else None
+    if built is not None:
+        order, levels = built
+    else:
+        codes = morton_codes(lo, hi)
+        order = np.argsort(codes, kind="stable")
+        levels = _split_levels(codes[order], leaf_size)
     lo, hi = np.take(lo, order, axis=0), np.take(hi, order, axis=0)
-    levels = _split_levels(codes, leaf_size)
     node, box = _number_depth_first(levels)
     # leaf boxes: the leaves' ranges tile [0, n) in start order
     leaf_ids, leaf_start, leaf_stop = (np.concatenate([lv[j][~lv[2]] for lv in levels])
@@ -106,6 +132,68 @@ def build_boxes(lo: np.ndarray, hi: np.ndarray, leaf_size: int = LEAF_SIZE) -> B
         box[parent, :3] = np.minimum(box[a, :3], box[b, :3])
         box[parent, 3:] = np.maximum(box[a, 3:], box[b, 3:])
     return BVH(box, node.astype(np.int32), order, len(levels))
+
+
+def _builder_device():
+    """The CPU OpenCL device that runs the SAH kernel, or None (the Morton build then): a
+    GPU would run its first levels, one node per work-item, on single threads."""
+    from .device import get_device
+    from .errors import PyrtError
+    try:
+        return get_device("cpu")
+    except (PyrtError, cl.Error):
+        return None
+
+
+def _sah_levels(lo: np.ndarray, hi: np.ndarray, leaf_size: int):
+    """(order, levels) as _split_levels gives them, the splits chosen by the SAH kernel; None
+    where no CPU OpenCL device exists."""
+    cd = _builder_device()
+    if cd is None:
+        return None
+    from . import buffers
+    from .programs import get_program
+    knl = get_program(cd, "bvh_build", "float32", ("-D", "PYRT_LANES=1")).kernel(
+        "bvh_split_level")
+    n = len(lo)
+    items = np.zeros((n, 8), np.float32)
+    items[:, :3] = lo
+    items[:, 3:6] = hi
+    items[:, 6].view(np.int32)[:] = np.arange(n, dtype=np.int32)
+    items_buf = buffers.inout_buffer(cd, items)
+    levels = []
+    start, stop = np.array([0]), np.array([n])
+    centres = (items[:, :3] + items[:, 3:6]) * np.float32(0.5)
+    bounds = np.concatenate([centres.min(axis=0), centres.max(axis=0)])[None, :]
+    while True:
+        count = stop - start
+        split = start + count // 2
+        cost = np.full(len(start), np.inf)
+        child_bounds = np.repeat(bounds, 2, axis=0).reshape(-1, 12)
+        todo = np.nonzero(count > 1)[0]
+        if len(todo):
+            middle = np.full(len(todo), len(levels) >= SAH_MAX_DEPTH, np.uint8)
+            split_t = np.empty(len(todo), np.int32)
+            cost_t = np.empty(len(todo), np.float32)
+            bounds_t = np.empty((len(todo), 12), np.float32)
+            out = [buffers.output_buffer(cd, a) for a in (split_t, cost_t, bounds_t)]
+            args = [items_buf, buffers.input_buffer(cd, start[todo].astype(np.int32)),
+                    buffers.input_buffer(cd, stop[todo].astype(np.int32)),
+                    buffers.input_buffer(cd, np.ascontiguousarray(bounds[todo], np.float32)),
+                    buffers.input_buffer(cd, middle), *out, np.int32(len(todo))]
+            buffers.launch(cd, knl, len(todo), 1, args,
+                           list(zip(out, [split_t, cost_t, bounds_t])))
+            split[todo], cost[todo], child_bounds[todo] = split_t, cost_t, bounds_t
+        inner = (count > leaf_size) | ((count > 1) & (SAH_NODE_COST + cost < count))
+        levels.append([start, stop, inner])
+        if not inner.any():
+            break
+        s, e, m = start[inner], stop[inner], split[inner]
+        start = np.stack([s, m], 1).ravel()
+        stop = np.stack([m, e], 1).ravel()
+        bounds = child_bounds[inner].reshape(-1, 6)
+    buffers.read_back(cd, items_buf, items)
+    return np.ascontiguousarray(items[:, 6]).view(np.int32).astype(np.int64), levels
 
 
 def _split_levels(codes: np.ndarray, leaf_size: int) -> list:

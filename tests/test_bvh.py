@@ -42,9 +42,8 @@ def icosphere(subdivisions: int):
     return v, f
 
 
-def test_structure(rng):
-    tri = rng.normal(size=(5000, 3, 3))
-    tree = bvh.build(tri)
+def check_structure(tree, tri):
+    """Every triangle in one leaf of at most LEAF_SIZE, boxes nested, the kernels' layout."""
     leaf = tree.node[:, 1] <= 0
     counts = -tree.node[leaf, 1]
     assert counts.sum() == len(tri) and counts.max() <= bvh.LEAF_SIZE and counts.min() >= 1
@@ -69,8 +68,83 @@ def test_structure(rng):
     left = tree.node[inner, 0]
     inner_left = ~leaf[left]
     np.testing.assert_array_equal(tree.node[left[inner_left], 0], left[inner_left] + 2)
-    again = bvh.build(tri)
+
+
+@pytest.mark.parametrize("method", bvh.METHODS)
+def test_structure(method, rng):
+    tri = rng.normal(size=(5000, 3, 3))
+    tree = bvh.build(tri, method=method)
+    check_structure(tree, tri)
+    again = bvh.build(tri, method=method)
     np.testing.assert_array_equal(again.node, tree.node)  # deterministic
+    np.testing.assert_array_equal(again.order, tree.order)
+
+
+def sah_cost(tree) -> float:
+    """The tree's surface area heuristic cost (a node visit SAH_NODE_COST, a face 1), relative
+    to the root's area, summed independently of the builder."""
+    e = tree.box[:, 3:] - tree.box[:, :3]
+    area = e[:, 0] * e[:, 1] + e[:, 1] * e[:, 2] + e[:, 2] * e[:, 0]
+    leaf = tree.node[:, 1] <= 0
+    return float((bvh.SAH_NODE_COST * area[~leaf].sum()
+                  + (area[leaf] * -tree.node[leaf, 1]).sum()) / area[0])
+
+
+def test_sah_trees_cost_less_than_morton_trees():
+    """The SAH build's splits lower the heuristic's cost well below the Morton curve's (on
+    icospheres of 82k and 1.3M faces: 0.91 and 0.90 of it, and closest hits 3-4 % faster)."""
+    v, f = icosphere(4)
+    tri = v[f]
+    sah, morton = bvh.build(tri, method="sah"), bvh.build(tri, method="morton")
+    check_structure(sah, tri)
+    assert sah_cost(sah) < 0.95 * sah_cost(morton)
+    assert sah.depth < morton.depth
+
+
+def test_sah_splits_a_small_node_only_where_it_pays():
+    """A node of at most LEAF_SIZE faces becomes two leaves when its faces form two far
+    clusters (split cost 4 + about 0, against 8 face tests), and stays one leaf when they
+    overlap; the Morton build keeps both as one leaf."""
+    small = np.array([[0, 0, 0], [0.1, 0, 0], [0, 0.1, 0.1]], float)
+    far = np.concatenate([np.broadcast_to(small, (4, 3, 3)),
+                          np.broadcast_to(small + [100, 0, 0], (4, 3, 3))]) \
+        + np.arange(8)[:, None, None] * 1e-3
+    tree = bvh.build(far, method="sah")
+    assert len(tree.node) == 3 and sorted(-tree.node[1:, 1]) == [4, 4]
+    first = tree.order[tree.node[1, 0]:tree.node[1, 0] - tree.node[1, 1]]
+    assert len(set(first // 4)) == 1  # one leaf per cluster
+    near = np.broadcast_to(small, (8, 3, 3)) + np.arange(8)[:, None, None] * 1e-3
+    assert len(bvh.build(near, method="sah").node) == 1
+    assert len(bvh.build(far, method="morton").node) == 1
+
+
+def test_sah_depth_is_bounded(monkeypatch):
+    """Faces at x = 40^k: each binned SAH split can only peel off the farthest face (the
+    others share the first of 32 bins), so the tree is as deep as there are faces. Below
+    SAH_MAX_DEPTH levels the build splits at the middle instead, which bounds any tree's
+    depth by SAH_MAX_DEPTH + log2(faces) whatever the mesh."""
+    x = 40.0 ** np.arange(24)
+    zero = np.zeros_like(x)
+    tri = np.stack([np.stack([x, zero, zero], 1), np.stack([x * 1.001, zero, x * 1e-3], 1),
+                    np.stack([x, x * 1e-3, zero], 1)], 1)
+    tree = bvh.build(tri, method="sah")
+    check_structure(tree, tri)
+    assert tree.depth >= 20
+    monkeypatch.setattr(bvh, "SAH_MAX_DEPTH", 4)
+    bounded = bvh.build(tri, method="sah")
+    check_structure(bounded, tri)
+    assert bounded.depth <= 4 + int(np.ceil(np.log2(len(tri)))) + 1
+
+
+def test_morton_build_without_a_cpu_device(monkeypatch, rng):
+    tri = rng.normal(size=(500, 3, 3))
+    monkeypatch.setattr(bvh, "_builder_device", lambda: None)
+    tree = bvh.build(tri)
+    morton = bvh.build(tri, method="morton")
+    np.testing.assert_array_equal(tree.node, morton.node)
+    np.testing.assert_array_equal(tree.order, morton.order)
+    with pytest.raises(ValueError, match="method must be one of"):
+        bvh.build(tri, method="binned")
 
 
 def test_duplicates_stay_shallow():

@@ -1,0 +1,174 @@
+/* bvh_build.cl: the split of every node of one BVH level by the surface area heuristic
+ * (pyrt/bvh.py builds a tree top-down, one launch per level; float32 whatever the query's
+ * precision: the boxes that the walk tests are formed afterwards, in float64, from the
+ * triangles themselves).
+ *
+ * Items are 8 floats each (read with vload8: numpy aligns rows to 4 bytes, not 32): box lo
+ * xyz, hi xyz, the item's index (an int in a float's bits) and padding. A work-item takes one
+ * node, the items [start, stop), and the bounds of their box centres (from the parent's
+ * split): it bins the centres along the axis where those bounds are longest (up to
+ * PYRT_SAH_BINS bins), finds the bin boundary where N_L·A_L + N_R·A_R is least (A: a child's
+ * box surface area, N: its items; Wald 2007) and partitions the node's items in place around
+ * it, so that both children are contiguous ranges again. Where every centre coincides (or
+ * the level asks for it, to bound the depth) the node splits at its middle, items left as
+ * they are. One axis, not three: a third of the binning, and 1-2 % more SAH cost on
+ * icospheres.
+ * Outputs per node: the split position (first item of the right child); the split's cost
+ * relative to the node's own area, (N_L·A_L + N_R·A_R) / A, INFINITY for a middle split; and
+ * the centre bounds of both children (lo xyz, hi xyz each; a middle split passes its own).
+ */
+#include "common/real.h"
+
+#define PYRT_SAH_BINS 32
+
+/* pyrt/bvh.py builds it as float32 (real is float): three and eight of them */
+typedef PYRT_CAT(PYRT_REAL_T, 3) real3;
+typedef PYRT_CAT(PYRT_REAL_T, 8) real8;
+
+/* Half the surface area of box lo, hi with lengths in units of 1 / inv (the node's largest
+ * extent: areas of boxes 1e19 across would overflow a real) */
+PYRT_FN real pyrt_half_area(real3 lo, real3 hi, real inv)
+{
+    real3 e = fmax(hi - lo, (real3)(R(0.0))) * inv;
+    return e.x * e.y + e.y * e.z + e.z * e.x;
+}
+
+/* The bin of centre coordinate c: one routine for binning and partitioning, so that both
+ * classify an item alike. */
+PYRT_FN int pyrt_sah_bin(real c, real lo, real scale, int n_bins)
+{
+    int b = (int)((c - lo) * scale);
+    return b < 0 ? 0 : (b >= n_bins ? n_bins - 1 : b);
+}
+
+PYRT_FN real pyrt_axis(real3 v, int axis)
+{
+    return axis == 0 ? v.x : (axis == 1 ? v.y : v.z);
+}
+
+typedef struct {
+    real3 lo, hi, c_lo, c_hi; /* the items' boxes, their centres */
+    int n;
+} pyrt_sah_bin_t;
+
+PYRT_FN void pyrt_bin_clear(pyrt_sah_bin_t *b)
+{
+    b->lo = b->c_lo = (real3)(INFINITY);
+    b->hi = b->c_hi = (real3)(-INFINITY);
+    b->n = 0;
+}
+
+PYRT_FN void pyrt_bin_merge(pyrt_sah_bin_t *into, const pyrt_sah_bin_t *b)
+{
+    into->lo = fmin(into->lo, b->lo);
+    into->hi = fmax(into->hi, b->hi);
+    into->c_lo = fmin(into->c_lo, b->c_lo);
+    into->c_hi = fmax(into->c_hi, b->c_hi);
+    into->n += b->n;
+}
+
+PYRT_FN void pyrt_store_bounds(__global real *out, real3 lo, real3 hi)
+{
+    vstore3(lo, 0, out);
+    vstore3(hi, 1, out);
+}
+
+__kernel void bvh_split_level(__global real *items, __global const int *node_start,
+                              __global const int *node_stop, __global const real *centre_bounds,
+                              __global const uchar *middle, __global int *split_out,
+                              __global real *cost_out, __global real *child_bounds,
+                              const int n_nodes)
+{
+    int g = get_global_id(0);
+    if (g >= n_nodes)
+        return;
+    int s = node_start[g], e = node_stop[g], n = e - s;
+    real3 c_lo = vload3(0, centre_bounds + 6 * g), c_hi = vload3(1, centre_bounds + 6 * g);
+    real3 ext = c_hi - c_lo;
+    int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : (ext.y >= ext.z ? 1 : 2);
+    real extent = pyrt_axis(ext, axis), c0 = pyrt_axis(c_lo, axis);
+    split_out[g] = s + n / 2;
+    cost_out[g] = INFINITY;
+    pyrt_store_bounds(child_bounds + 12 * g, c_lo, c_hi);
+    pyrt_store_bounds(child_bounds + 12 * g + 6, c_lo, c_hi);
+    if (middle[g] || n < 2 || !(extent > R(0.0)) || !isfinite(extent))
+        return;
+    int n_bins = n < 4 ? 4 : (n > PYRT_SAH_BINS ? PYRT_SAH_BINS : n);
+    /* a little under n_bins / extent, so that the largest centre falls in the last bin */
+    real scale = (real)n_bins * R(0.99999) / extent;
+    /* two sets of bins, for even and odd items: consecutive items often fall in one bin, and
+     * a single set made each update wait for the one before */
+    pyrt_sah_bin_t bins[2][PYRT_SAH_BINS];
+    for (int b = 0; b < n_bins; b++) {
+        pyrt_bin_clear(&bins[0][b]);
+        pyrt_bin_clear(&bins[1][b]);
+    }
+    for (int k = s; k < e; k++) {
+        real8 it = vload8(k, items);
+        real3 lo = it.s012, hi = it.s345, c = (lo + hi) * R(0.5);
+        pyrt_sah_bin_t *b = &bins[k & 1][pyrt_sah_bin(pyrt_axis(c, axis), c0, scale, n_bins)];
+        b->lo = fmin(b->lo, lo);
+        b->hi = fmax(b->hi, hi);
+        b->c_lo = fmin(b->c_lo, c);
+        b->c_hi = fmax(b->c_hi, c);
+        b->n++;
+    }
+    pyrt_sah_bin_t all;
+    pyrt_bin_clear(&all);
+    for (int b = 0; b < n_bins; b++) {
+        pyrt_bin_merge(&bins[0][b], &bins[1][b]);
+        pyrt_bin_merge(&all, &bins[0][b]);
+    }
+    real3 size = all.hi - all.lo;
+    real inv = R(1.0) / fmax(fmax(size.x, size.y), size.z);
+    if (!(inv > R(0.0)) || !isfinite(inv))
+        return;
+    /* the right side for a split after bin b, swept from the right (kept in bins[1][b]) */
+    pyrt_sah_bin_t acc;
+    pyrt_bin_clear(&acc);
+    for (int b = n_bins - 1; b > 0; b--) {
+        pyrt_bin_merge(&acc, &bins[0][b]);
+        bins[1][b - 1] = acc;
+    }
+    real best = INFINITY;
+    int best_bin = -1;
+    pyrt_bin_clear(&acc);
+    for (int b = 0; b < n_bins - 1; b++) {
+        pyrt_bin_merge(&acc, &bins[0][b]);
+        int rn = bins[1][b].n;
+        if (acc.n == 0 || rn == 0)
+            continue;
+        real cost = (real)acc.n * pyrt_half_area(acc.lo, acc.hi, inv) +
+                     (real)rn * pyrt_half_area(bins[1][b].lo, bins[1][b].hi, inv);
+        if (cost < best) {
+            best = cost;
+            best_bin = b;
+        }
+    }
+    if (best_bin < 0)
+        return;
+    /* items of bins ≤ best_bin first (Hoare's scheme: each item read once from either end) */
+    int i = s, j = e - 1;
+    while (i <= j) {
+        real8 it = vload8(i, items);
+        real c = pyrt_axis((it.s012 + it.s345) * R(0.5), axis);
+        if (pyrt_sah_bin(c, c0, scale, n_bins) <= best_bin) {
+            i++;
+        } else {
+            vstore8(vload8(j, items), i, items);
+            vstore8(it, j, items);
+            j--;
+        }
+    }
+    if (i == s || i == e)
+        return; /* cannot happen (both sides counted items); the middle if it did */
+    pyrt_sah_bin_t left;
+    pyrt_bin_clear(&left);
+    for (int b = 0; b <= best_bin; b++)
+        pyrt_bin_merge(&left, &bins[0][b]);
+    real area = pyrt_half_area(all.lo, all.hi, inv);
+    split_out[g] = i;
+    cost_out[g] = area > R(0.0) ? best / area : (real)n;
+    pyrt_store_bounds(child_bounds + 12 * g, left.c_lo, left.c_hi);
+    pyrt_store_bounds(child_bounds + 12 * g + 6, bins[1][best_bin].c_lo, bins[1][best_bin].c_hi);
+}
