@@ -6,13 +6,14 @@
  * Items are 8 floats each (read with vload8: numpy aligns rows to 4 bytes, not 32): box lo
  * xyz, hi xyz, the item's index (an int in a float's bits) and padding. A work-item takes one
  * node, the items [start, stop), and the bounds of their box centres (from the parent's
- * split): it bins the centres along the axis where those bounds are longest (up to
- * PYRT_SAH_BINS bins), finds the bin boundary where N_L·A_L + N_R·A_R is least (A: a child's
- * box surface area, N: its items; Wald 2007) and partitions the node's items in place around
- * it, so that both children are contiguous ranges again. Where every centre coincides (or
- * the level asks for it, to bound the depth) the node splits at its middle, items left as
- * they are. One axis, not three: a third of the binning, and 1-2 % more SAH cost on
- * icospheres.
+ * split; NaN for the root, whose work-item finds them): it bins the centres along the axis
+ * where those bounds are longest (up to PYRT_SAH_BINS bins), finds the bin boundary where
+ * N_L·A_L + N_R·A_R is least (A: a child's box surface area, N: its items; Wald 2007) and
+ * partitions the node's items in place around it, so that both children are contiguous
+ * ranges again. Where every centre coincides (or the level asks for it, to bound the depth)
+ * the node splits at its middle, items left as they are. One axis, not three: a third of the
+ * binning; on the 1.3M-face icosphere the tree's SAH cost is 0.90 of the Morton tree's,
+ * against 0.87 for a (slow, Python) builder sweeping all three axes.
  * Outputs per node: the split position (first item of the right child); the split's cost
  * relative to the node's own area, (N_L·A_L + N_R·A_R) / A, INFINITY for a middle split; and
  * the centre bounds of both children (lo xyz, hi xyz each; a middle split passes its own).
@@ -84,6 +85,16 @@ __kernel void bvh_split_level(__global real *items, __global const int *node_sta
         return;
     int s = node_start[g], e = node_stop[g], n = e - s;
     real3 c_lo = vload3(0, centre_bounds + 6 * g), c_hi = vload3(1, centre_bounds + 6 * g);
+    if (isnan(c_lo.x)) { /* the root's: not known yet (a pass here costs less than numpy's) */
+        c_lo = (real3)(INFINITY);
+        c_hi = (real3)(-INFINITY);
+        for (int k = s; k < e; k++) {
+            real8 it = vload8(k, items);
+            real3 c = (it.s012 + it.s345) * R(0.5);
+            c_lo = fmin(c_lo, c);
+            c_hi = fmax(c_hi, c);
+        }
+    }
     real3 ext = c_hi - c_lo;
     int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : (ext.y >= ext.z ? 1 : 2);
     real extent = pyrt_axis(ext, axis), c0 = pyrt_axis(c_lo, axis);

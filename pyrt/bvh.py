@@ -163,8 +163,7 @@ def _sah_levels(lo: np.ndarray, hi: np.ndarray, leaf_size: int):
     items_buf = buffers.inout_buffer(cd, items)
     levels = []
     start, stop = np.array([0]), np.array([n])
-    centres = (items[:, :3] + items[:, 3:6]) * np.float32(0.5)
-    bounds = np.concatenate([centres.min(axis=0), centres.max(axis=0)])[None, :]
+    bounds = np.full((1, 6), np.nan, np.float32)  # the root's centre bounds: the kernel's
     while True:
         count = stop - start
         split = start + count // 2
