@@ -3,16 +3,16 @@
 Two builders make the same kind of tree: every node a contiguous range of the reordered items,
 built top-down one whole level at a time.
 
-* ``"sah"`` (meshes): each node splits where the surface area heuristic says, binned (Wald
+* ``"sah"`` (meshes, and the top level over objects): each node splits where the surface area heuristic says, binned (Wald
   2007): a kernel (kernels/bvh_build.cl, on the CPU OpenCL device) bins the box centres of
   each node of a level along their longest axis, picks the cheapest bin boundary and
   partitions the node's items in place. A node of up to ``LEAF_SIZE`` items stays a leaf
   unless splitting it costs less, counting a node visit as ``SAH_NODE_COST`` face tests.
-* ``"morton"`` (the top level over objects; meshes where no CPU OpenCL device exists): a
-  linear BVH (Lauterbach et al. 2009, Karras 2012): items sorted along a 63-bit Morton curve
-  of their centres; each node splits its range where the highest differing bit of the
-  range's first and last codes flips (found for every node of a level at once with one
-  ``searchsorted``); ranges of at most ``leaf_size`` items become leaves.
+* ``"morton"`` (where no CPU OpenCL device exists): a linear BVH (Lauterbach et al. 2009,
+  Karras 2012): items sorted along a 63-bit Morton curve of their centres; each node splits
+  its range where the highest differing bit of the range's first and last codes flips (found
+  for every node of a level at once with one ``searchsorted``); ranges of at most
+  ``leaf_size`` items become leaves.
 
 Boxes are formed bottom-up level by level, in float64, from the items' own boxes.
 

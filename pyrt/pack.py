@@ -218,7 +218,7 @@ def _top_level(obj_r: np.ndarray, n_node: int, dtype):
         return np.array([-1, 0]), None, None
     c = obj_r[bounded, BOUND:BOUND + 3].astype(np.float64)
     r = rho[bounded].astype(np.float64)[:, None]
-    tree = bvh_build.build_boxes(c - r, c + r, leaf_size=2)
+    tree = bvh_build.build_boxes(c - r, c + r, leaf_size=2, method="sah")
     if tree.depth > bvh_build.MAX_DEPTH:
         return np.array([-1, 0]), None, None
     top = np.concatenate([[n_node, len(free)], free, bounded[tree.order]])
