@@ -157,6 +157,14 @@ def _sah_levels(lo: np.ndarray, hi: np.ndarray, leaf_size: int):
         "bvh_split_level")
     n = len(lo)
     items = np.zeros((n, 8), np.float32)
+    # float32 holds the split choice (the boxes the walk tests are float64, formed later); the
+    # SAH does not change under a shift and a uniform scale, which keep meshes far outside
+    # float32's range (1e200 across, or 1e-200) from overflowing to inf or flushing to 0
+    low, high = lo.min(axis=0), hi.max(axis=0)
+    size = float(np.max(high - low))
+    if not (1e-30 < size and max(np.max(np.abs(low)), np.max(np.abs(high))) < 1e37):
+        centre, unit = (low + high) / 2, 1 / size if 0 < size < np.inf else 1.0
+        lo, hi = (lo - centre) * unit, (hi - centre) * unit
     items[:, :3] = lo
     items[:, 3:6] = hi
     items[:, 6].view(np.int32)[:] = np.arange(n, dtype=np.int32)

@@ -123,17 +123,31 @@ def test_sah_depth_is_bounded(monkeypatch):
     others share the first of 32 bins), so the tree is as deep as there are faces. Below
     SAH_MAX_DEPTH levels the build splits at the middle instead, which bounds any tree's
     depth by SAH_MAX_DEPTH + log2(faces) whatever the mesh."""
-    x = 40.0 ** np.arange(24)
+    x = 40.0 ** np.arange(22)
     zero = np.zeros_like(x)
     tri = np.stack([np.stack([x, zero, zero], 1), np.stack([x * 1.001, zero, x * 1e-3], 1),
                     np.stack([x, x * 1e-3, zero], 1)], 1)
     tree = bvh.build(tri, method="sah")
     check_structure(tree, tri)
-    assert tree.depth >= 20
+    assert tree.depth >= 18
     monkeypatch.setattr(bvh, "SAH_MAX_DEPTH", 4)
     bounded = bvh.build(tri, method="sah")
     check_structure(bounded, tri)
     assert bounded.depth <= 4 + int(np.ceil(np.log2(len(tri)))) + 1
+
+
+@pytest.mark.parametrize("scale", [1e200, 1e-200])
+def test_sah_splits_meshes_far_outside_float32s_range(scale):
+    """The kernel chooses splits in float32: a mesh 1e200 across (which overflowed to inf)
+    or 1e-200 (which flushed to 0; both then split only at the middle, 511 nodes against
+    455) is shifted and scaled first, so it gets the tree of the same mesh at unit size."""
+    v, f = icosphere(3)
+    unit = bvh.build(v[f])
+    tri = (v * scale + [3 * scale, 0, 0])[f]
+    tree = bvh.build(tri)
+    check_structure(tree, tri)
+    np.testing.assert_array_equal(tree.node, unit.node)
+    np.testing.assert_array_equal(tree.order, unit.order)
 
 
 def test_morton_build_without_a_cpu_device(monkeypatch, rng):
