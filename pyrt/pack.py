@@ -122,8 +122,11 @@ def _object_bound(obj: Geometry) -> tuple[np.ndarray, float] | None:
         v = np.ascontiguousarray(p["vertices"][used].T)  # axis-major: row reductions
         c = (v.min(axis=1) + v.max(axis=1)) / 2
         v -= c[:, None]
+        # in units of the largest offset, so that squares of meshes 1e200 across stay finite
+        unit = float(np.abs(v).max()) or 1.0
+        v *= 1 / unit
         v *= v
-        return c, float(np.sqrt((v[0] + v[1] + v[2]).max()))
+        return c, unit * float(np.sqrt((v[0] + v[1] + v[2]).max()))
     return None
 
 

@@ -138,6 +138,8 @@ def test_sah_depth_is_bounded(monkeypatch):
 
 @pytest.mark.parametrize("scale", [1e200, 1e-200])
 def test_sah_splits_meshes_far_outside_float32s_range(scale):
+    from pyrt import pack
+
     """The kernel chooses splits in float32: a mesh 1e200 across (which overflowed to inf)
     or 1e-200 (which flushed to 0; both then split only at the middle, 511 nodes against
     455) is shifted and scaled first, so it gets the tree of the same mesh at unit size."""
@@ -148,6 +150,13 @@ def test_sah_splits_meshes_far_outside_float32s_range(scale):
     check_structure(tree, tri)
     np.testing.assert_array_equal(tree.node, unit.node)
     np.testing.assert_array_equal(tree.order, unit.order)
+    # and its bounding sphere (centre (3, 0, 0)·scale, radius 1·scale: the icosphere's
+    # vertices lie on the unit sphere) without squares that overflow
+    scene = pyrt.Scene()
+    scene.add_mesh(v * scale + [3 * scale, 0, 0], f)
+    centre, radius = pack._object_bound(scene.objects[0])
+    np.testing.assert_allclose(centre / scale, [3, 0, 0], atol=1e-12)
+    assert radius / scale == pytest.approx(1.0, rel=1e-12)
 
 
 def test_morton_build_without_a_cpu_device(monkeypatch, rng):
