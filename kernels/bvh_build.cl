@@ -13,7 +13,7 @@
  * ranges again. Where every centre coincides (or the level asks for it, to bound the depth)
  * the node splits at its middle, items left as they are. One axis, not three: a third of the
  * binning; on the 1.3M-face icosphere the tree's SAH cost is 0.90 of the Morton tree's,
- * against 0.87 for a (slow, Python) builder sweeping all three axes.
+ * against 0.86 for a (slow, Python) builder sweeping all three axes.
  * Outputs per node: the split position (first item of the right child); the split's cost
  * relative to the node's own area, (N_L·A_L + N_R·A_R) / A, INFINITY for a middle split; and
  * the centre bounds of both children (lo xyz, hi xyz each; a middle split passes its own).
@@ -27,7 +27,7 @@ typedef PYRT_CAT(PYRT_REAL_T, 3) real3;
 typedef PYRT_CAT(PYRT_REAL_T, 8) real8;
 
 /* Half the surface area of box lo, hi with lengths in units of 1 / inv (the node's largest
- * extent: areas of boxes 1e19 across would overflow a real) */
+ * extent: areas of boxes 1e19 across would overflow a float32) */
 PYRT_FN real pyrt_half_area(real3 lo, real3 hi, real inv)
 {
     real3 e = fmax(hi - lo, (real3)(R(0.0))) * inv;
