@@ -8,7 +8,7 @@ also get a BVH each (pyrt/bvh.py), their faces stored in its order.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -38,6 +38,10 @@ class PackedScene:
                           # node_records
     tri_face: np.ndarray  # (F,) int32: each face's index within its mesh
     top: np.ndarray       # int32: top-level root (−1: none), unbounded count and ids, leaf ids
+    # the kernels' scene arguments per OpenCL context (queries.scene_arguments): made once, not
+    # per query (six buffers a call cost 25 µs of a 1,024-ray query's 0.5 ms; on a GPU each
+    # query copied the whole scene again)
+    device_args: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def nbytes(self) -> int:

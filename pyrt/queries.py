@@ -71,10 +71,13 @@ def scene_arguments(scene, dt: np.dtype, cd: ComputeDevice) -> tuple[PackedScene
     # object records are kept in the kernels' `wide` type (kernels/common/math.h)
     rec_dt = np.dtype(np.float64 if dt == np.float64 or cd.has_fp64 else np.float32)
     packed = scene._pack(dt, rec_dt)
-    bufs = [buffers.input_buffer(cd, a) for a in (packed.obj_i, packed.obj_r)]
-    bufs.append(np.int32(len(scene)))
-    bufs += [buffers.input_buffer(cd, a) for a in
-             (packed.tri_r, packed.bvh, packed.tri_face, packed.top)]
+    bufs = packed.device_args.get(cd.context)
+    if bufs is None:
+        bufs = [buffers.input_buffer(cd, a) for a in (packed.obj_i, packed.obj_r)]
+        bufs.append(np.int32(len(scene)))
+        bufs += [buffers.input_buffer(cd, a) for a in
+                 (packed.tri_r, packed.bvh, packed.tri_face, packed.top)]
+        packed.device_args[cd.context] = bufs
     return packed, bufs
 
 

@@ -38,8 +38,7 @@ def _numeric(name: str, value, dtype) -> np.ndarray:
         arr = np.asarray(value)
     except (ValueError, TypeError) as exc:
         raise ValueError(f"{name} must be a rectangular numeric array ({exc})") from exc
-    if arr.dtype == object or not (np.issubdtype(arr.dtype, np.integer)
-                                   or np.issubdtype(arr.dtype, np.floating)):
+    if arr.dtype.kind not in "iuf":  # integers and reals (not bool, complex, object, …)
         raise TypeError(f"{name} must hold real numbers, got dtype {arr.dtype}")
     return arr.astype(dtype, copy=False)
 

@@ -459,6 +459,24 @@ def test_a_change_rebuilds_only_what_changed(monkeypatch):
     np.testing.assert_array_equal(h.geometry_ids, [0, 1])
 
 
+def test_scene_buffers_are_made_once_per_scene_version(cd):
+    """The scene's device buffers are made by its first query and reused by the next ones
+    (on a GPU each query uploaded the whole scene again); a change makes new ones."""
+    from pyrt import queries
+    scene = pyrt.Scene()
+    v, f = icosphere(1)
+    scene.add_mesh(v, f)
+    dt = np.dtype(np.float32)
+    _, first = queries.scene_arguments(scene, dt, cd)
+    _, again = queries.scene_arguments(scene, dt, cd)
+    assert again is first
+    scene.add_sphere([3, 0, 0], 1)
+    _, changed = queries.scene_arguments(scene, dt, cd)
+    assert changed is not first and int(changed[2]) == 2  # n_obj
+    hits = scene.cast_rays(origins=[[-5, 0, 0], [6, 0, 0]], directions=[[1, 0, 0], [-1, 0, 0]])
+    np.testing.assert_array_equal(hits.geometry_ids, [0, 1])
+
+
 @pytest.mark.parametrize("n_lanes", [8, 16], ids=["4x2-tiles", "4x4-tiles"])
 def test_image_shaped_batches_give_the_same_results_in_tiles(dtype, rng, n_lanes, monkeypatch):
     """An (H, W) batch with W a multiple of 4 and H of the tile's rows runs its packets as
