@@ -160,7 +160,9 @@ def _sah_levels(lo: np.ndarray, hi: np.ndarray, leaf_size: int):
     # float32 holds the split choice (the boxes the walk tests are float64, formed later); the
     # SAH does not change under a shift and a uniform scale, which keep meshes far outside
     # float32's range (1e200 across, or 1e-200) from overflowing to inf or flushing to 0
-    low, high = lo.min(axis=0), hi.max(axis=0)
+    # column by column: numpy's reduction over the first axis of (F, 3) took 9x longer
+    low = np.array([lo[:, k].min() for k in range(3)])
+    high = np.array([hi[:, k].max() for k in range(3)])
     size = float(np.max(high - low))
     if not (1e-30 < size and max(np.max(np.abs(low)), np.max(np.abs(high))) < 1e37):
         centre, unit = (low + high) / 2, 1 / size if 0 < size < np.inf else 1.0
