@@ -3,11 +3,12 @@
 Two builders make the same kind of tree: every node a contiguous range of the reordered items,
 built top-down one whole level at a time.
 
-* ``"sah"`` (meshes, and the top level over objects): each node splits where the surface area heuristic says, binned (Wald
-  2007): a kernel (kernels/bvh_build.cl, on the CPU OpenCL device) bins the box centres of
-  each node of a level along their longest axis, picks the cheapest bin boundary and
-  partitions the node's items in place. A node of up to ``LEAF_SIZE`` items stays a leaf
-  unless splitting it costs less, counting a node visit as ``SAH_NODE_COST`` face tests.
+* ``"sah"`` (meshes, and the top level over objects): each node splits where the surface area
+  heuristic says, binned (Wald 2007): a kernel (kernels/bvh_build.cl, on the CPU OpenCL
+  device) bins the box centres of each node of a level along their longest axis, picks the
+  cheapest bin boundary and partitions the node's items in place. A node of up to
+  ``LEAF_SIZE`` items stays a leaf unless splitting it costs less, counting a node visit as
+  ``SAH_NODE_COST`` face tests.
 * ``"morton"`` (where no CPU OpenCL device exists): a linear BVH (Lauterbach et al. 2009,
   Karras 2012): items sorted along a 63-bit Morton curve of their centres; each node splits
   its range where the highest differing bit of the range's first and last codes flips (found
@@ -28,6 +29,11 @@ from dataclasses import dataclass
 
 import numpy as np
 import pyopencl as cl
+
+from . import buffers
+from .device import get_device
+from .errors import PyrtError
+from .programs import get_program
 
 LEAF_SIZE = 8
 MAX_DEPTH = 127  # the traversal stack (kernels/triangle.cl, PYRT_BVH_STACK) holds 128
@@ -137,8 +143,6 @@ def build_boxes(lo: np.ndarray, hi: np.ndarray, leaf_size: int = LEAF_SIZE,
 def _builder_device():
     """The CPU OpenCL device that runs the SAH kernel, or None (the Morton build then): a
     GPU would run its first levels, one node per work-item, on single threads."""
-    from .device import get_device
-    from .errors import PyrtError
     try:
         return get_device("cpu")
     except (PyrtError, cl.Error):
@@ -151,22 +155,20 @@ def _sah_levels(lo: np.ndarray, hi: np.ndarray, leaf_size: int):
     cd = _builder_device()
     if cd is None:
         return None
-    from . import buffers
-    from .programs import get_program
     knl = get_program(cd, "bvh_build", "float32", ("-D", "PYRT_LANES=1")).kernel(
         "bvh_split_level")
     n = len(lo)
-    items = np.zeros((n, 8), np.float32)
-    # float32 holds the split choice (the boxes the walk tests are float64, formed later); the
-    # SAH does not change under a shift and a uniform scale, which keep meshes far outside
-    # float32's range (1e200 across, or 1e-200) from overflowing to inf or flushing to 0
     # column by column: numpy's reduction over the first axis of (F, 3) took 9x longer
     low = np.array([lo[:, k].min() for k in range(3)])
     high = np.array([hi[:, k].max() for k in range(3)])
     size = float(np.max(high - low))
-    if not (1e-30 < size and max(np.max(np.abs(low)), np.max(np.abs(high))) < 1e37):
+    # float32 holds the split choice (the boxes the walk tests are float64, formed later); the
+    # SAH does not change under a shift and a uniform scale, which keep meshes far outside
+    # float32's range (1e200 across, or 1e-200) from overflowing to inf or flushing to 0
+    if not (size > 1e-30 and max(np.max(np.abs(low)), np.max(np.abs(high))) < 1e37):
         centre, unit = (low + high) / 2, 1 / size if 0 < size < np.inf else 1.0
         lo, hi = (lo - centre) * unit, (hi - centre) * unit
+    items = np.zeros((n, 8), np.float32)
     items[:, :3] = lo
     items[:, 3:6] = hi
     items[:, 6].view(np.int32)[:] = np.arange(n, dtype=np.int32)
@@ -176,31 +178,31 @@ def _sah_levels(lo: np.ndarray, hi: np.ndarray, leaf_size: int):
     bounds = np.full((1, 6), np.nan, np.float32)  # the root's centre bounds: the kernel's
     while True:
         count = stop - start
-        split = start + count // 2
-        cost = np.full(len(start), np.inf)
-        child_bounds = np.repeat(bounds, 2, axis=0).reshape(-1, 12)
-        todo = np.nonzero(count > 1)[0]
+        # nodes of one item are leaves; the kernel splits the others (and each of them of at
+        # most leaf_size items stays a leaf unless the split costs less than its face tests)
+        todo = np.flatnonzero(count > 1)
+        inner = np.zeros(len(start), bool)
         if len(todo):
             middle = np.full(len(todo), len(levels) >= SAH_MAX_DEPTH, np.uint8)
-            split_t = np.empty(len(todo), np.int32)
-            cost_t = np.empty(len(todo), np.float32)
-            bounds_t = np.empty((len(todo), 12), np.float32)
-            out = [buffers.output_buffer(cd, a) for a in (split_t, cost_t, bounds_t)]
+            split = np.empty(len(todo), np.int32)
+            cost = np.empty(len(todo), np.float32)
+            child_bounds = np.empty((len(todo), 12), np.float32)
+            out = [buffers.output_buffer(cd, a) for a in (split, cost, child_bounds)]
             args = [items_buf, buffers.input_buffer(cd, start[todo].astype(np.int32)),
                     buffers.input_buffer(cd, stop[todo].astype(np.int32)),
                     buffers.input_buffer(cd, np.ascontiguousarray(bounds[todo], np.float32)),
                     buffers.input_buffer(cd, middle), *out, np.int32(len(todo))]
             buffers.launch(cd, knl, len(todo), 1, args,
-                           list(zip(out, [split_t, cost_t, bounds_t])))
-            split[todo], cost[todo], child_bounds[todo] = split_t, cost_t, bounds_t
-        inner = (count > leaf_size) | ((count > 1) & (SAH_NODE_COST + cost < count))
+                           list(zip(out, [split, cost, child_bounds], strict=True)))
+            inner[todo] = (count[todo] > leaf_size) | (SAH_NODE_COST + cost < count[todo])
         levels.append([start, stop, inner])
         if not inner.any():
             break
-        s, e, m = start[inner], stop[inner], split[inner]
+        split_here = inner[todo]
+        s, e, m = start[inner], stop[inner], split[split_here]
         start = np.stack([s, m], 1).ravel()
         stop = np.stack([m, e], 1).ravel()
-        bounds = child_bounds[inner].reshape(-1, 6)
+        bounds = child_bounds[split_here].reshape(-1, 6)
     buffers.read_back(cd, items_buf, items)
     return np.ascontiguousarray(items[:, 6]).view(np.int32).astype(np.int64), levels
 
