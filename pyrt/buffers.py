@@ -7,6 +7,7 @@ devices get ordinary device buffers and explicit copies.
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 
@@ -16,6 +17,13 @@ import pyopencl as cl
 from .device import ComputeDevice
 
 mf = cl.mem_flags
+
+# A cl.Kernel holds its arguments between set_args and the enqueue, and pyrt keeps one per
+# kernel name (programs.Program): two Python threads launching the same kernel could each
+# enqueue the other's arguments (measured before this lock, 4 threads casting on one scene:
+# ~20 % of results wrong, and segmentation faults when a kernel wrote into a freed array).
+# OpenCL takes the arguments at the enqueue, so the lock spans only those two steps.
+_enqueue_lock = threading.Lock()
 
 
 def input_buffer(cd: ComputeDevice, array: np.ndarray) -> cl.Buffer:
@@ -79,7 +87,8 @@ def launch(cd: ComputeDevice, kernel, n_items: int, local: int, args: list,
     with ``args``, then read each (buffer, array) of ``outputs`` back, inside
     :func:`in_flight`."""
     with in_flight(cd):
-        kernel(cd.queue, (global_size(n_items, local),), (local,), *args)
+        with _enqueue_lock:
+            kernel(cd.queue, (global_size(n_items, local),), (local,), *args)
         read_back_all(cd, outputs)
 
 
