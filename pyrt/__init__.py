@@ -11,6 +11,7 @@ from .device import ComputeDevice, get_device
 from .errors import (
     DeviceCapabilityError,
     DeviceSelectionError,
+    ForkedProcessError,
     KernelBuildError,
     NoOpenCLPlatformError,
     PyrtError,
@@ -49,6 +50,7 @@ __all__ = [
     "Scene",
     "DeviceCapabilityError",
     "DeviceSelectionError",
+    "ForkedProcessError",
     "KernelBuildError",
     "NoOpenCLPlatformError",
     "PyrtError",

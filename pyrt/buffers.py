@@ -14,7 +14,7 @@ from contextlib import contextmanager
 import numpy as np
 import pyopencl as cl
 
-from .device import ComputeDevice
+from .device import ComputeDevice, check_not_forked
 
 mf = cl.mem_flags
 
@@ -85,7 +85,10 @@ def launch(cd: ComputeDevice, kernel, n_items: int, local: int, args: list,
            outputs: list[tuple[cl.Buffer, np.ndarray]]) -> None:
     """Run ``kernel`` over ``n_items`` work-items (rounded up to work-groups of ``local``)
     with ``args``, then read each (buffer, array) of ``outputs`` back, inside
-    :func:`in_flight`."""
+    :func:`in_flight`. In a process forked after OpenCL was opened it raises
+    ForkedProcessError instead of waiting forever (objects made before the fork, such as a
+    Renderer, reach here without another device lookup)."""
+    check_not_forked()
     with in_flight(cd):
         with _enqueue_lock:
             kernel(cd.queue, (global_size(n_items, local),), (local,), *args)

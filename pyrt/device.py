@@ -20,7 +20,12 @@ from typing import Union
 
 import pyopencl as cl
 
-from .errors import DeviceCapabilityError, DeviceSelectionError, NoOpenCLPlatformError
+from .errors import (
+    DeviceCapabilityError,
+    DeviceSelectionError,
+    ForkedProcessError,
+    NoOpenCLPlatformError,
+)
 
 DeviceLike = Union[None, str, cl.Device, cl.Context, cl.CommandQueue]
 
@@ -101,8 +106,24 @@ def platforms() -> list[cl.Platform]:
     return list(found)
 
 
+# The process that first listed the devices. PoCL starts its CPU device's worker threads when
+# its devices are listed (clGetDeviceIDs; listing platforms alone is harmless), and a forked
+# child has none of them: its first kernel never finishes (measured: a multiprocessing.Pool
+# with the fork start method hung on a parent that had cast rays). Other drivers are no safer
+# across a fork. A child of that process gets ForkedProcessError instead of the hang.
+_devices_listed_in: int | None = None
+
+
+def check_not_forked() -> None:
+    """Raise ForkedProcessError in a process forked after its parent listed the devices."""
+    if _devices_listed_in is not None and _devices_listed_in != os.getpid():
+        raise ForkedProcessError(_devices_listed_in, os.getpid())
+
+
 def all_devices() -> list[tuple[int, int, cl.Device]]:
     """(platform index, device index, device) for every device of every platform."""
+    global _devices_listed_in
+    check_not_forked()
     out = []
     for p_index, platform in enumerate(platforms()):
         try:
@@ -110,6 +131,8 @@ def all_devices() -> list[tuple[int, int, cl.Device]]:
         except cl.Error:  # a platform with no devices raises DEVICE_NOT_FOUND
             devices = []
         out.extend((p_index, d_index, dev) for d_index, dev in enumerate(devices))
+    if _devices_listed_in is None:
+        _devices_listed_in = os.getpid()
     if not out:
         raise NoOpenCLPlatformError("platforms exist but expose no device")
     return out
@@ -193,11 +216,14 @@ def get_device(device: DeviceLike = None) -> ComputeDevice:
     ------
     NoOpenCLPlatformError
         no OpenCL platform is installed.
+    ForkedProcessError
+        this process is a fork of one that had opened the devices (OpenCL cannot run here).
     DeviceSelectionError
         the argument or an environment variable names no existing device.
     TypeError
         ``device`` is of an unsupported type.
     """
+    check_not_forked()
     if isinstance(device, ComputeDevice):
         return device
     if isinstance(device, cl.CommandQueue):

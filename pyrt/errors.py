@@ -22,6 +22,27 @@ class NoOpenCLPlatformError(PyrtError, RuntimeError):
         super().__init__(msg)
 
 
+class ForkedProcessError(PyrtError, RuntimeError):
+    """OpenCL was opened in a parent process and this process is a fork of it: the drivers'
+    state does not survive a fork (PoCL's CPU worker threads are gone), so a kernel here would
+    never finish."""
+
+    def __init__(self, parent_pid: int, pid: int) -> None:
+        self.parent_pid = parent_pid
+        self.pid = pid
+        super().__init__(
+            f"this process (pid {pid}) was forked from pid {parent_pid} after pyrt had opened "
+            "its OpenCL devices there, and OpenCL drivers do not survive a fork (a kernel "
+            "here would wait forever). Start worker processes with the 'spawn' or "
+            "'forkserver' method instead: multiprocessing.get_context('spawn').Pool(...), or "
+            "concurrent.futures.ProcessPoolExecutor(mp_context=multiprocessing.get_context("
+            "'spawn')); or fork before the parent's first pyrt query."
+        )
+
+    def __reduce__(self):  # a Pool sends its workers' errors back pickled
+        return type(self), (self.parent_pid, self.pid)
+
+
 class DeviceSelectionError(PyrtError, ValueError):
     """A device request (argument or environment variable) matches no OpenCL device."""
 
