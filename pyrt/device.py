@@ -120,9 +120,14 @@ def check_not_forked() -> None:
         raise ForkedProcessError(_devices_listed_in, os.getpid())
 
 
+def _note_devices_opened() -> None:
+    global _devices_listed_in
+    if _devices_listed_in is None:
+        _devices_listed_in = os.getpid()
+
+
 def all_devices() -> list[tuple[int, int, cl.Device]]:
     """(platform index, device index, device) for every device of every platform."""
-    global _devices_listed_in
     check_not_forked()
     out = []
     for p_index, platform in enumerate(platforms()):
@@ -131,8 +136,7 @@ def all_devices() -> list[tuple[int, int, cl.Device]]:
         except cl.Error:  # a platform with no devices raises DEVICE_NOT_FOUND
             devices = []
         out.extend((p_index, d_index, dev) for d_index, dev in enumerate(devices))
-    if _devices_listed_in is None:
-        _devices_listed_in = os.getpid()
+    _note_devices_opened()
     if not out:
         raise NoOpenCLPlatformError("platforms exist but expose no device")
     return out
@@ -224,6 +228,12 @@ def get_device(device: DeviceLike = None) -> ComputeDevice:
         ``device`` is of an unsupported type.
     """
     check_not_forked()
+    cd = _resolve(device)
+    _note_devices_opened()  # also for devices that came from the caller or PYOPENCL_CTX
+    return cd
+
+
+def _resolve(device: DeviceLike) -> ComputeDevice:
     if isinstance(device, ComputeDevice):
         return device
     if isinstance(device, cl.CommandQueue):

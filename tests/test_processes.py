@@ -134,3 +134,33 @@ def test_a_fork_before_the_first_query_works():
     run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                          timeout=CHILD_DEADLINE_S * 2, check=False)
     assert run.returncode == 0, run.stdout + run.stderr
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork")
+def test_a_callers_own_context_is_guarded_too():
+    """pyrt never listed the devices itself here: the caller made the context, and pyrt's
+    first query with it marks the process."""
+    script = textwrap.dedent("""
+        import faulthandler, os, sys
+        import numpy as np
+        import pyopencl as cl
+        import pyrt
+        ctx = cl.Context([cl.get_platforms()[0].get_devices()[0]])
+        scene = pyrt.Scene()
+        scene.add_sphere((0, 0, 5), 1.0)
+        o, d = np.zeros((64, 3)), np.tile([0.0, 0.0, 1.0], (64, 1))
+        scene.cast_rays(origins=o, directions=d, device=ctx)
+        pid = os.fork()
+        if pid == 0:
+            faulthandler.dump_traceback_later(30, exit=True)  # a hang fails, never blocks
+            try:
+                scene.cast_rays(origins=o, directions=d, device=ctx)
+                os._exit(3)
+            except pyrt.ForkedProcessError:
+                os._exit(0)
+        _, status = os.waitpid(pid, 0)
+        sys.exit(0 if status == 0 else 1)
+    """)
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         timeout=CHILD_DEADLINE_S * 2, check=False)
+    assert run.returncode == 0, run.stdout + run.stderr
