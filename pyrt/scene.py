@@ -218,8 +218,9 @@ class Scene:
         if isinstance(geometry_id, bool) or not isinstance(geometry_id, (int, np.integer)):
             raise TypeError(f"geometry_id must be an integer, not {geometry_id!r}")
         if not 0 <= geometry_id < len(self._objects):
-            raise ValueError(f"geometry_id {geometry_id} is not in this scene "
-                             f"(ids 0..{len(self._objects) - 1})")
+            ids = (f"ids 0..{len(self._objects) - 1}" if self._objects
+                   else "it holds no objects yet")
+            raise ValueError(f"geometry_id {geometry_id} is not in this scene ({ids})")
         src = self._objects[int(geometry_id)]
         if src.kind not in ("mesh", "triangle"):
             raise ValueError(f"geometry_id {geometry_id} is a {src.kind}: only meshes and "

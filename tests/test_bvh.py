@@ -440,6 +440,8 @@ def test_instance_errors():
         scene.add_instance(5, None)
     with pytest.raises(TypeError, match="integer"):
         scene.add_instance("0", None)
+    with pytest.raises(ValueError, match=r"not in this scene \(it holds no objects yet\)"):
+        pyrt.Scene().add_instance(0, None)
 
 
 def test_a_change_rebuilds_only_what_changed(monkeypatch):
