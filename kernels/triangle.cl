@@ -298,7 +298,7 @@ PYRT_FN void pyrt_prefetch_faces(__global const real *tri_r, __global const real
     if (count > 0) {
         __global const real *t = tri_r + (size_t)first * 9;
         for (int i = 0; i < 9 * count; i += PYRT_REALS_PER_LINE)
-            __builtin_prefetch(t + i);
+            PYRT_PREFETCH(t + i);
     }
 }
 

@@ -32,6 +32,17 @@
 #define PYRT_FN static inline
 #endif
 
+/* A hint to start loading the cache line at p: clang's builtin where the compiler has it
+ * (PoCL's), nothing elsewhere (a GPU driver's OpenCL compiler need not know it). */
+#if defined(__has_builtin)
+#if __has_builtin(__builtin_prefetch)
+#define PYRT_PREFETCH(p) __builtin_prefetch(p)
+#endif
+#endif
+#ifndef PYRT_PREFETCH
+#define PYRT_PREFETCH(p) ((void)(p))
+#endif
+
 #ifndef PYRT_REAL_DOUBLE
 #error "build pyrt kernels with -D PYRT_REAL_DOUBLE=0 or -D PYRT_REAL_DOUBLE=1"
 #endif
