@@ -122,7 +122,7 @@ def compare(got: dict, ref: dict, precision: str) -> dict:
            "geometry_differs": int((both & (gid_g != gid_r)).sum()),
            "t_rel_p999": float(np.percentile(rel, 99.9)) if rel.size else 0.0,
            "t_rel_max": float(rel.max()) if rel.size else 0.0}
-    if "primitive_normals" in got.keys() and "primitive_normals" in ref.keys():
+    if "primitive_normals" in got and "primitive_normals" in ref:
         n_g = np.asarray(got["primitive_normals"], np.float64).reshape(-1, 3)[same]
         n_r = np.asarray(ref["primitive_normals"], np.float64).reshape(-1, 3)[same]
         cos = np.clip(np.einsum("ij,ij->i", n_g, n_r), -1.0, 1.0)
@@ -149,10 +149,10 @@ def check(target, reference, n_rays: int) -> dict:
                                             np.shape(rays["directions"])[:-1])))
         for precision in precisions:
             dt = np.dtype(precision).type
-            def on_target(cd=target, dt=dt):
+            def on_target(cd=target, dt=dt, scene=scene, rays=rays, surface=surface):
                 return scene.cast_rays(**rays, dtype=dt, device=cd, surface=surface)
 
-            def on_reference(cd=reference, dt=dt):
+            def on_reference(cd=reference, dt=dt, scene=scene, rays=rays, surface=surface):
                 return scene.cast_rays(**rays, dtype=dt, device=cd, surface=surface)
 
             t0 = time.perf_counter()

@@ -42,6 +42,7 @@ def test_main_writes_the_report_and_names_a_bad_device(tmp_path, capsys):
     path = tmp_path / "report.json"
     assert device_check.main(["--device", "cpu", "--rays", "256", "--json", str(path)]) == 0
     report = json.loads(path.read_text())
-    assert report["all_agree"] and report["rays"] == 256
+    assert report["all_agree"]
+    assert report["rays"] == 256
     assert device_check.main(["--device", "nosuchdevice"]) == 2
     assert "nosuchdevice" in capsys.readouterr().err
