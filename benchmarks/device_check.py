@@ -17,8 +17,8 @@ devices have fp64, float64:
 
 Agreement, per workload: rays whose hit/miss differs, geometry ids that differ where both hit,
 and the relative t difference where both hit the same object (99.9th percentile and max); it
-"agrees" with at most 1 ray in 10^4 flipped and t within 1e-5 (float32) or 1e-12 (float64) at
-the 99.9th percentile (devices may round division and square root differently: OpenCL allows
+"agrees" with at most 1 ray in 10^4 flipped or on another object, and t within 1e-5 (float32)
+or 1e-12 (float64) at the 99.9th percentile (devices may round division and square root differently: OpenCL allows
 float32 division 2.5 ulp). Throughput: Mrays/s of ``cast_rays``, medians of 5 after a warm-up,
 on each device. ``--json`` writes every figure to a file (for $OUT on a lent machine).
 """
@@ -128,7 +128,7 @@ def compare(got: dict, ref: dict, precision: str) -> dict:
         cos = np.clip(np.einsum("ij,ij->i", n_g, n_r), -1.0, 1.0)
         out["normal_max_rad"] = float(np.arccos(cos).max()) if cos.size else 0.0
     t_tol = 1e-5 if precision == "float32" else 1e-12
-    out["agrees"] = bool(out["hit_miss_differ"] <= 1e-4 * out["rays"]
+    out["agrees"] = bool(out["hit_miss_differ"] + out["geometry_differs"] <= 1e-4 * out["rays"]
                          and out["t_rel_p999"] <= t_tol)
     return out
 
@@ -149,6 +149,7 @@ def check(target, reference, n_rays: int) -> dict:
                                             np.shape(rays["directions"])[:-1])))
         for precision in precisions:
             dt = np.dtype(precision).type
+
             def on_target(cd=target, dt=dt, scene=scene, rays=rays, surface=surface):
                 return scene.cast_rays(**rays, dtype=dt, device=cd, surface=surface)
 
