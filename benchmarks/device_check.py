@@ -12,8 +12,8 @@ devices have fp64, float64:
   rays from 5 sizes away: closest hit with every output, crossing counts, occlusion;
 - ``sphere`` and ``torus`` alone (R = 1, r = 0.25), rays aimed at the bounding box (the torus
   benchmark's): closest hit, t and ids;
-- ``mesh``: an icosphere (trimesh's, subdivisions 6, 81,920 faces; a UV sphere of as many
-  faces without trimesh) seen by 512x512 pinhole rays (the image they are), t and ids.
+- ``mesh``: trimesh's icosphere (subdivisions 6, 81,920 faces; skipped with a note without
+  trimesh, the mesh extra) seen by 512x512 pinhole rays (the image they are), t and ids.
 
 Agreement, per workload: rays whose hit/miss differs, geometry ids that differ where both hit,
 and the relative t difference where both hit the same object (99.9th percentile and max); it
@@ -40,6 +40,7 @@ from pyrt.math.povray import povray_rotate, povray_translate
 from pyrt.math.transforms import scale
 from pyrt.timing import median_seconds
 
+from .intersect import make_rays
 from .mesh import pinhole
 from .torus import torus_rays
 
@@ -58,53 +59,32 @@ def _primitives_scene() -> pyrt.Scene:
     return s
 
 
-def _random_rays(n: int, seed: int = 7):
-    rng = np.random.default_rng(seed)
-    u = rng.normal(size=(n, 3))
-    o = u / np.linalg.norm(u, axis=1)[:, None] * 25.0
-    d = rng.normal(scale=3.0, size=(n, 3)) - o
-    return o, d
-
-
-def _icosphere():
-    try:
-        import trimesh
-    except ImportError:
-        trimesh = None
-    if trimesh is not None:
-        m = trimesh.creation.icosphere(subdivisions=6)
-        return np.asarray(m.vertices), np.asarray(m.faces)
-    n_lat, n_lon = 128, 320  # 2·128·320 = 81,920 triangles
-    lat = np.linspace(0, np.pi, n_lat + 1)
-    lon = np.linspace(0, 2 * np.pi, n_lon, endpoint=False)
-    v = np.stack([np.sin(lat)[:, None] * np.cos(lon), np.cos(lat)[:, None] + 0 * lon,
-                  np.sin(lat)[:, None] * np.sin(lon)], -1).reshape(-1, 3)
-    i, j = np.mgrid[0:n_lat, 0:n_lon]
-    a, b = i * n_lon + j, i * n_lon + (j + 1) % n_lon
-    c, e = a + n_lon, b + n_lon
-    f = np.concatenate([np.stack([a, c, b], -1).reshape(-1, 3),
-                        np.stack([b, c, e], -1).reshape(-1, 3)])
-    return v, f
-
-
 def _workloads(n_rays: int) -> list[tuple[str, pyrt.Scene, dict, bool]]:
-    """(name, scene, ray arguments, every output) for each workload."""
+    """(name, scene, ray arguments, every output) for each workload; the mesh's only with
+    trimesh (the mesh extra), as the other benchmarks skip a missing peer."""
     prim = _primitives_scene()
-    o, d = _random_rays(n_rays)
+    o, d = make_rays(n_rays, np.float64, seed=7)  # from 5 sizes of the unit scene: here 25
     sphere, torus = pyrt.Scene(), pyrt.Scene()
     sphere.add_sphere([0, 0, 0], 1.25)
     torus.add_torus(1.0, 0.25)
     to, td = torus_rays(n_rays, np.float64)
+    out = [("primitives", prim, {"origins": 5 * o, "directions": 5 * d}, True),
+           ("sphere", sphere, {"origins": to, "directions": td}, False),
+           ("torus", torus, {"origins": to, "directions": td}, False)]
+    try:
+        import trimesh
+    except ImportError:
+        print("trimesh missing (the mesh extra): no mesh workload")
+        return out
+    m = trimesh.creation.icosphere(subdivisions=6)
     mesh = pyrt.Scene()
-    mesh.add_mesh(*_icosphere())
+    mesh.add_mesh(np.asarray(m.vertices), np.asarray(m.faces))
     side = 512
     po, pd = pinhole(side)
-    return [("primitives", prim, {"origins": o, "directions": d}, True),
-            ("sphere", sphere, {"origins": to, "directions": td}, False),
-            ("torus", torus, {"origins": to, "directions": td}, False),
-            ("mesh", mesh, {"origins": po.astype(np.float64),
-                            "directions": pd.reshape(side, side, 3).astype(np.float64)},
-             False)]
+    out.append(("mesh", mesh, {"origins": po.astype(np.float64),
+                               "directions": pd.reshape(side, side, 3).astype(np.float64)},
+                False))
+    return out
 
 
 def compare(got: dict, ref: dict, precision: str) -> dict:
@@ -150,11 +130,14 @@ def check(target, reference, n_rays: int) -> dict:
         for precision in precisions:
             dt = np.dtype(precision).type
 
-            def on_target(cd=target, dt=dt, scene=scene, rays=rays, surface=surface):
+            def cast(cd, dt=dt, scene=scene, rays=rays, surface=surface):
                 return scene.cast_rays(**rays, dtype=dt, device=cd, surface=surface)
 
-            def on_reference(cd=reference, dt=dt, scene=scene, rays=rays, surface=surface):
-                return scene.cast_rays(**rays, dtype=dt, device=cd, surface=surface)
+            def on_target():
+                return cast(target)
+
+            def on_reference():
+                return cast(reference)
 
             t0 = time.perf_counter()
             got = on_target()  # the first call: the target's program builds included

@@ -1,19 +1,28 @@
-"""benchmarks.device_check, the script a session with a GPU machine runs there: here with the
-CPU device as both target and reference, where every answer must agree exactly."""
+"""benchmarks.device_check, the script a session with a GPU machine runs there. No GPU here:
+its target is the CPU device running the one-ray-per-work-item build GPUs get (a second
+context, whose queries.lanes is patched to 1), its reference the CPU's packet build, two
+different code paths whose answers must agree exactly."""
 
 from __future__ import annotations
 
 import json
 
 import numpy as np
+import pyopencl as cl
 
 from benchmarks import device_check
+from pyrt import queries
 from pyrt.device import get_device
 
 
-def test_the_cpu_against_itself_agrees_exactly():
-    cd = get_device("cpu")
-    report = device_check.check(cd, cd, 1 << 10)
+def test_the_one_lane_build_against_the_packet_build_agrees_exactly(monkeypatch):
+    reference = get_device("cpu")
+    target = get_device(cl.Context([reference.device]))  # another ComputeDevice, same chip
+    packet_lanes = queries.lanes
+    monkeypatch.setattr(queries, "lanes", lambda cd, precision="float32": (
+        1 if cd is target else packet_lanes(cd, precision)))
+    assert queries.lanes(target) == 1 < queries.lanes(reference)
+    report = device_check.check(target, reference, 1 << 10)
     names = {(row["workload"], row["precision"]) for row in report["workloads"]}
     assert {"primitives", "sphere", "torus", "mesh"} == {name for name, _ in names}
     for row in report["workloads"]:
