@@ -4,7 +4,7 @@
 1024×1024 pinhole rays from (0, 0, −3) toward the origin, 60° field of view, passed to pyrt as
 the image they are, (1024, 1024, 3) (so its packets are tiles of 4x4 or 4x2 pixels), and flat
 for comparison; the peers get the same rays flat; pyrt and the peers timed in turns, medians of
-5 rounds. Build: ``pyrt.bvh.build`` alone and the whole first
+7 rounds, and each peer's ratio also round by round (median, least and largest). Build: ``pyrt.bvh.build`` alone and the whole first
 query (packing and BVH). Closest hit: ``cast_rays(surface=False)`` (t and ids) and every output,
 against Open3D's ``RaycastingScene.cast_rays`` (open3d-cpu; it needs Debian's libusb-1.0-0),
 embreex (one thread, ``rtcIntersect1`` in a loop) and Mitsuba 3's ``llvm_ad_rgb``
@@ -23,7 +23,7 @@ import pyrt
 from pyrt import bvh
 from pyrt.timing import median_seconds
 
-from .intersect import interleaved_rates
+from .intersect import interleaved_rates, interleaved_times
 
 
 def pinhole(n: int = 1024, fov_deg: float = 60.0):
@@ -96,6 +96,13 @@ def mitsuba_workload(v, f, o, d):
     return run, ""
 
 
+def round_ratios(times: dict, fast: str, slow: str) -> tuple[float, float, float]:
+    """slow's time / fast's time within each round (the two ran seconds apart, so the
+    machine's drift between rounds cancels): (least, median, largest) over the rounds."""
+    r = np.asarray(times[slow]) / np.asarray(times[fast])
+    return float(r.min()), float(np.median(r)), float(r.max())
+
+
 PEERS = (("open3d RaycastingScene", open3d_workload), ("embreex", embreex_workload),
          ("mitsuba 3 ray_intersect_preliminary", mitsuba_workload))
 
@@ -109,7 +116,7 @@ def main(argv=None) -> None:
     except ImportError:
         print("trimesh missing (the mesh extra): no mesh benchmark")
         return
-    repeat = 3 if args.quick else 5
+    repeat = 3 if args.quick else 7
     o, d = pinhole()
     for sub in ((6,) if args.quick else (6, 8)):
         mesh = trimesh.creation.icosphere(subdivisions=sub)
@@ -133,7 +140,8 @@ def main(argv=None) -> None:
             else:
                 work[label] = fn
         # pyrt and the peers in turns, so that the machine's drift hits them alike
-        rates = interleaved_rates(work, len(d), repeat)
+        times = interleaved_times(work, repeat)
+        rates = interleaved_rates(work, len(d), repeat, times)
         ids, full = rates["ids"], rates["full"]
         st = scene.stats()
         print(f"icosphere sub {sub}: {len(f):,} triangles, {st['bvh_nodes']:,} BVH nodes "
@@ -146,8 +154,10 @@ def main(argv=None) -> None:
                 print(f"  {label}: skipped, {notes[label]}")
             else:
                 rate = rates[label]
+                lo, mid, hi = round_ratios(times, "ids", label)
                 print(f"  {label}: {rate:.1f} Mrays/s (pyrt t and ids {ids / rate:.2f}x, every "
-                      f"output {full / rate:.2f}x)")
+                      f"output {full / rate:.2f}x; t and ids in each round {mid:.2f}x, "
+                      f"{lo:.2f}-{hi:.2f}x)")
     print("many objects: python -m benchmarks.objects")
 
 
