@@ -57,7 +57,7 @@ def median_rate(fn, n: int, repeat: int) -> float:
 def hit_outputs(n: int, dt) -> list[np.ndarray]:
     """Arrays for the baselines (t, geom, prim, uv, normal): scene_closest_hit's outputs
     (queries._hit_arrays) less its hit and front flags."""
-    t, geom, prim, _, uv, normal, _ = queries._hit_arrays(n, dt)
+    t, geom, prim, _, uv, normal, _ = queries._hit_arrays(n, dt)[0]
     return [t, geom, prim, uv, normal]
 
 
@@ -65,7 +65,7 @@ def pyrt_workloads(scene, o, d, surface: bool = True) -> tuple:
     """(kernel launch, end-to-end cast_rays) callables; surface=False: t and ids only."""
     n, dt = len(o), o.dtype
     job = queries._Launch(scene, None, o, d, 0.0, np.inf, dt, None, None)
-    outs = queries._hit_arrays(n, dt)
+    outs = queries._hit_arrays(n, dt)[0]
 
     def launch():
         for s, e in job.chunks():
@@ -147,7 +147,7 @@ def streaming(o, d, ids_only: bool = False):
                           ("-D", f"PYRT_HAS_FP64={int(cd.has_fp64)}", "-D", f"PYRT_LANES={lanes}"))
     kernel = program.kernel("stream_ids" if ids_only else "stream_hits")
     n = len(o)
-    outs = queries._hit_arrays(n, dt)[:4 if ids_only else 7]  # scene_closest_hit's arrays
+    outs = queries._hit_arrays(n, dt)[0][:4 if ids_only else 7]  # scene_closest_hit's arrays
 
     def run():
         ins = [buffers.input_buffer(cd, a) for a in (o, d)]
@@ -247,39 +247,13 @@ def main(argv=None) -> None:
           f"{lean:.2f}x ({verdict(lean >= 0.7)})")
     print(f"  every primitive >= 5x the numpy reference: worst {worst_ref_ratio:.0f}x "
           f"({verdict(worst_ref_ratio >= 5)})")
-    small_batches(repeat)
+    from .latency import sphere_calls  # (it imports from here)
+
+    sphere_calls(repeat)
     from . import torus  # the torus section of issue 4, side by side in the same run
     m = max(torus.MIN_RAYS, n // 4)
     print(f"\ntorus (R = 1, r = 0.25), {m} rays aimed at its bounding box:")
     torus.report(m, repeat)
-
-
-SMALL_CALLS = 100
-
-
-def small_batches(repeat: int) -> None:
-    """What a query costs besides its rays: ``cast_rays`` on 1,024 and 16,384 float32 rays at
-    one sphere, milliseconds a call (median over rounds of SMALL_CALLS calls, in turns with
-    numba's t-only kernel on the same rays, which has almost no fixed cost)."""
-    scene = pyrt.Scene()
-    scene.add_sphere([0, 0, 0], 1.0)
-    print(f"\nsmall batches (one sphere, float32; ms a call, median of {repeat} rounds of "
-          f"{SMALL_CALLS} calls):")
-    for n in (1024, 16384):
-        o, d = make_rays(n, np.float32)
-        out = np.empty(n, np.float32)
-
-        def calls(fn):
-            return lambda: [fn() for _ in range(SMALL_CALLS)]
-        work = {"cast_rays": calls(lambda: scene.cast_rays(origins=o, directions=d)),
-                "t,ids": calls(lambda: scene.cast_rays(origins=o, directions=d,
-                                                       surface=False))}
-        if numba_baselines.available():
-            work["numba t"] = calls(lambda: numba_baselines.sphere_t(o, d, (0, 0, 0), 1.0, out))
-        times = interleaved_times(work, repeat)
-        print(f"  {n:6,d} rays: " + ", ".join(
-            f"{name} {float(np.median(t)) * 1e3 / SMALL_CALLS:.3f}" for name, t in times.items()),
-            flush=True)
 
 
 if __name__ == "__main__":

@@ -7,9 +7,11 @@ devices get ordinary device buffers and explicit copies.
 
 from __future__ import annotations
 
+import math
 import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
 
 import numpy as np
 import pyopencl as cl
@@ -38,6 +40,52 @@ def output_buffer(cd: ComputeDevice, array: np.ndarray) -> cl.Buffer:
     if cd.is_cpu:
         return cl.Buffer(cd.context, mf.WRITE_ONLY | mf.USE_HOST_PTR, hostbuf=array)
     return cl.Buffer(cd.context, mf.WRITE_ONLY, size=array.nbytes)
+
+
+@dataclass
+class OutputBlock:
+    """Output arrays in one host allocation (:func:`output_block`)."""
+
+    arrays: list[np.ndarray]
+    span: np.ndarray    # the uint8 memory holding them, from an aligned address
+    offsets: list[int]  # of each array in span, in bytes, multiples of the sub-buffer alignment
+
+
+def output_block(cd: ComputeDevice, specs: list[tuple[tuple[int, ...], np.dtype]]
+                 ) -> OutputBlock:
+    """Empty arrays of the given (shape, dtype)s, all in one host allocation at offsets a
+    sub-buffer may start at: :func:`output_buffers` then hands the kernel a sub-buffer of one
+    buffer for each, and the results come back with one map instead of one per array (each
+    map costs ~15 µs, which small batches feel). The arrays keep the whole block alive: meant
+    for small batches."""
+    align = cd.sub_buffer_align
+    spans, total = [], 0
+    for shape, dtype in specs:
+        nbytes = math.prod(shape) * np.dtype(dtype).itemsize
+        spans.append((total, nbytes))
+        total += -(-max(nbytes, 1) // align) * align
+    # np.empty aligns its data to 16 bytes only: over-allocate and start at an aligned address
+    raw = np.empty(total + align, np.uint8)
+    span = raw[-raw.__array_interface__["data"][0] % align:][:total]
+    arrays = [span[off:off + nbytes].view(dtype).reshape(shape)
+              for (off, nbytes), (shape, dtype) in zip(spans, specs, strict=True)]
+    return OutputBlock(arrays, span, [off for off, _ in spans])
+
+
+def output_buffers(cd: ComputeDevice, arrays: list[np.ndarray], written: int | None = None,
+                   block: OutputBlock | None = None
+                   ) -> tuple[list[cl.Buffer], list[tuple[cl.Buffer, np.ndarray]]]:
+    """Buffers for a kernel to write ``arrays`` into, and the (buffer, array) pairs that
+    :func:`read_back_all` then makes visible: the first ``written`` arrays (all by default;
+    the others are stand-ins the kernel leaves alone). With ``block`` (whose arrays these
+    are, whole) on a CPU device: a sub-buffer of one buffer each, and one read-back."""
+    if block is None or not cd.is_cpu:
+        bufs = [output_buffer(cd, a) for a in arrays]
+        return bufs, list(zip(bufs, arrays, strict=True))[:written]
+    parent = cl.Buffer(cd.context, mf.WRITE_ONLY | mf.USE_HOST_PTR, hostbuf=block.span)
+    subs = [parent.get_sub_region(off, max(a.nbytes, 1))
+            for off, a in zip(block.offsets, arrays, strict=True)]
+    return subs, [(parent, block.span)]
 
 
 def inout_buffer(cd: ComputeDevice, array: np.ndarray) -> cl.Buffer:
@@ -91,8 +139,21 @@ def launch(cd: ComputeDevice, kernel, n_items: int, local: int, args: list,
     check_not_forked()
     with in_flight(cd):
         with _enqueue_lock:
+            _declare_scalars(kernel, args)
             kernel(cd.queue, (global_size(n_items, local),), (local,), *args)
         read_back_all(cd, outputs)
+
+
+def _declare_scalars(kernel, args: list) -> None:
+    """Tell PyOpenCL the numpy types of the kernel's scalar arguments (None for buffers) once
+    per kernel and signature: it then packs them itself, where an undeclared scalar cost
+    ~11 µs to set (measured, PyOpenCL 2026.1 on PoCL; a query passes nine: ~0.1 ms of a
+    small batch's time), against ~0.2 µs for a buffer."""
+    signature = tuple(None if isinstance(a, cl.MemoryObjectHolder) else np.asarray(a).dtype
+                      for a in args)
+    if getattr(kernel, "_pyrt_signature", None) != signature:
+        kernel.set_scalar_arg_dtypes(list(signature))
+        kernel._pyrt_signature = signature
 
 
 def global_size(n: int, local: int = 64) -> int:

@@ -16,6 +16,7 @@ from __future__ import annotations
 import os
 import tempfile
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Union
 
 import pyopencl as cl
@@ -44,10 +45,16 @@ class ComputeDevice:
     def name(self) -> str:
         return f"{self.device.platform.name.strip()} / {self.device.name.strip()}"
 
-    @property
+    # asked ~13 times a query: remembered (each look-up is a driver call)
+    @cached_property
     def is_cpu(self) -> bool:
         """CPU devices share host memory: buffers wrap numpy arrays instead of copying."""
         return bool(self.device.type & cl.device_type.CPU)
+
+    @cached_property
+    def sub_buffer_align(self) -> int:
+        """Bytes a sub-buffer's offset must be a multiple of (CL_DEVICE_MEM_BASE_ADDR_ALIGN)."""
+        return max(1, int(self.device.mem_base_addr_align) // 8)
 
     @property
     def has_fp64(self) -> bool:
@@ -185,8 +192,20 @@ def _pick_from_string(spec: str, source: str) -> cl.Device:
     return found[0]
 
 
+_defaults: dict[int, cl.Device] = {}
+
+
 def _default_device() -> cl.Device:
-    devices = [dev for _, _, dev in all_devices()]
+    """A GPU, else PoCL's CPU device, else any CPU: chosen once per process (the devices do not
+    change, and the choice cost ~30 µs of every small query)."""
+    dev = _defaults.get(os.getpid())
+    if dev is None:
+        dev = _defaults[os.getpid()] = _choose_default(all_devices())
+    return dev
+
+
+def _choose_default(listed) -> cl.Device:
+    devices = [dev for _, _, dev in listed]
     gpus = [dev for dev in devices if _of_type(dev, cl.device_type.GPU)]
     if gpus:
         return gpus[0]

@@ -110,6 +110,22 @@ def _read_signature(root: Traversable) -> tuple:
         return (object(),)
 
 
+_roots: dict = {}
+
+
+def _current_root() -> Traversable:
+    """kernel_dir(), looked for again at most every SIGNATURE_SECONDS per PYRT_KERNEL_DIR value
+    (its three stat calls cost ~25 µs of every query)."""
+    env = os.environ.get("PYRT_KERNEL_DIR")
+    now = time.monotonic()
+    seen = _roots.get(env)
+    if seen is not None and now - seen[0] < SIGNATURE_SECONDS:
+        return seen[1]
+    root = kernel_dir()
+    _roots[env] = (now, root)
+    return root
+
+
 def assemble(*family_names: str) -> str:
     """The full program text for one or more families, headers inlined once.
 
@@ -117,7 +133,7 @@ def assemble(*family_names: str) -> str:
     """
     if not family_names:
         raise ValueError("assemble needs at least one kernel family")
-    root = kernel_dir()
+    root = _current_root()
     key = (str(root), family_names, _signature(root))
     text = _assembled.get(key)
     if text is None:

@@ -42,6 +42,8 @@ class PackedScene:
     # per query (six buffers a call cost 25 µs of a 1,024-ray query's 0.5 ms; on a GPU each
     # query copied the whole scene again)
     device_args: dict = field(default_factory=dict, repr=False, compare=False)
+    # facts the queries derive from the arrays (queries._remembered), once per packed scene
+    facts: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def nbytes(self) -> int:

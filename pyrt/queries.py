@@ -60,9 +60,22 @@ def _tile_width(shape: tuple, n_lanes: int, packed: PackedScene) -> int:
     return int(shape[-1]) if _has_bvh(packed) and shape[-1] < 2**31 else 0
 
 
+def _has_mesh(packed: PackedScene) -> bool:
+    return _remembered(packed, "has_mesh",
+                       lambda: bool((packed.obj_i[:, 0] == TYPE_IDS["mesh"]).any()))
+
+
 def _has_bvh(packed: PackedScene) -> bool:
     """Whether the kernels walk a BVH in this scene (a mesh, or a top level)."""
-    return bool((packed.obj_i[:, 0] == TYPE_IDS["mesh"]).any()) or int(packed.top[0]) >= 0
+    return _has_mesh(packed) or int(packed.top[0]) >= 0
+
+
+def _remembered(packed: PackedScene, name: str, compute):
+    """A fact of a packed scene, computed on its first query (a packed scene never changes;
+    numpy's small-array calls cost ~10 µs each, which small batches feel)."""
+    if name not in packed.facts:
+        packed.facts[name] = compute()
+    return packed.facts[name]
 
 
 def scene_arguments(scene, dt: np.dtype, cd: ComputeDevice) -> tuple[PackedScene, list]:
@@ -102,8 +115,10 @@ def type_mask(packed: PackedScene) -> int:
     that the number of programs to build stays small (one a set of types tripled the test
     suite's time on a cold kernel cache)."""
     # (an empty scene's one padding row reads as a sphere: harmless)
-    types = np.unique(packed.obj_i[:, 0])
-    return int(1 << int(types[0])) if len(types) == 1 else ALL_TYPES
+    def mask() -> int:
+        types = np.unique(packed.obj_i[:, 0])
+        return int(1 << int(types[0])) if len(types) == 1 else ALL_TYPES
+    return _remembered(packed, "type_mask", mask)
 
 
 class _Launch:
@@ -202,24 +217,39 @@ class _Launch:
         return args
 
     def run(self, name: str, start: int, stop: int, outputs: list[np.ndarray], extra=(),
-            n_lanes: int | None = None, surface: bool = True) -> None:
+            n_lanes: int | None = None, surface: bool = True, written: int | None = None,
+            block: buffers.OutputBlock | None = None) -> None:
+        """Launch kernel ``name`` over rays start .. stop − 1; the first ``written`` of
+        ``outputs`` (all by default) are read back: the others are stand-ins the kernel leaves
+        alone (each read-back costs ~15 µs, which small batches feel). ``block``: the
+        buffers.OutputBlock that ``outputs`` are, whole (one read-back for all)."""
         n_lanes = self.lanes if n_lanes is None else n_lanes
-        out_bufs = [buffers.output_buffer(self.cd, o) for o in outputs]
+        out_bufs, reads = buffers.output_buffers(self.cd, outputs, written, block)
         knl = self.program(n_lanes, surface).kernel(name)
         items = -(-(stop - start) // n_lanes)
         tile_w = self.tile_w if n_lanes == self.lanes else 0  # tiles of self.lanes' shape
         buffers.launch(self.cd, knl, items, LOCAL_SIZE,
-                       [*self.ray_args(start, stop, tile_w), *extra, *out_bufs],
-                       list(zip(out_bufs, outputs, strict=True)))
+                       [*self.ray_args(start, stop, tile_w), *extra, *out_bufs], reads)
 
 
-def _hit_arrays(n: int, dt, surface: bool = True) -> list[np.ndarray]:
+# Batches of at most this many rays (in one chunk) get their outputs in one block, read back
+# with one map (buffers.output_block): a 256-ray query's every output 470 -> ~390 µs; larger
+# ones an array each, so that a result kept alone (t_hit, say) does not hold the others.
+SMALL_BATCH = 1 << 16
+
+
+def _hit_arrays(n: int, dt, surface: bool = True, job: _Launch | None = None
+                ) -> tuple[list[np.ndarray], buffers.OutputBlock | None]:
     """scene_closest_hit's outputs: t, geom, prim, hit, uv, normal, front (without the
-    surface, 1-row stand-ins for the last three: the kernel leaves them alone)."""
+    surface, 1-row stand-ins for the last three: the kernel leaves them alone); for a small
+    batch of ``job``, in one block (returned too, else None)."""
     m = n if surface else min(n, 1)
-    return [np.empty(n, dt), np.empty(n, np.int32), np.empty(n, np.int32),
-            np.empty(n, np.uint8), np.empty((m, 2), dt), np.empty((m, 3), dt),
-            np.empty(m, np.uint8)]
+    specs = [((n,), dt), ((n,), np.int32), ((n,), np.int32), ((n,), np.uint8),
+             ((m, 2), dt), ((m, 3), dt), ((m,), np.uint8)]
+    if job is not None and 0 < n <= min(job.chunk, SMALL_BATCH):
+        block = buffers.output_block(job.cd, specs)
+        return block.arrays, block
+    return [np.empty(shape, dtype) for shape, dtype in specs], None
 
 
 def _hits(arrays: list[np.ndarray], shape: tuple, surface: bool = True) -> Hits:
@@ -237,12 +267,14 @@ def cast_rays(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk
               surface: bool = True) -> Hits:
     job = _Launch(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
                   reorder=True)
-    out = _hit_arrays(job.n, job.dt, surface)
+    out, block = _hit_arrays(job.n, job.dt, surface, job)
     if job.n:
         def launch(s, e):
             part = slice(s, e) if surface else slice(0, 1)
+            whole = block if (s, e) == (0, job.n) else None  # a first probe launch is not
             job.run("scene_closest_hit", s, e, [a[s:e] for a in out[:4]] +
-                    [a[part] for a in out[4:]], surface=surface)
+                    [a[part] for a in out[4:]], surface=surface,
+                    written=None if surface else 4, block=whole)
         job.trace(launch, surface)
         job.restore(out if surface else out[:4])
     return _hits(out, job.batch.shape, surface)

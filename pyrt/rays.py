@@ -4,6 +4,7 @@ read with stride 0; tmin/tmax scalars likewise."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -88,6 +89,6 @@ def ray_batch(rays, origins, directions, tmin, tmax, dtype) -> RayBatch:
             raise ValueError(f"origins {o.shape} and directions {d.shape} do not broadcast "
                              "together") from None
         o_src, d_src = _vectors("origins", o, shape), _vectors("directions", d, shape)
-    n = int(np.prod(shape, dtype=np.int64))
+    n = math.prod(shape)
     return RayBatch(shape, n, o_src, d_src, _window("tmin", tmin, shape, dtype),
                     _window("tmax", tmax, shape, dtype))
