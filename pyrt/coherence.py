@@ -20,7 +20,12 @@ from .rays import RayBatch, Source
 PACKET = 16            # rays per packet (kernels/common/real.h, 16 lanes)
 SAMPLE_PACKETS = 256   # packets sampled to judge a batch
 MIN_RAYS = 4096        # below this the sort costs more than it could save
-MIN_NODES = 4096       # nor does it pay for a BVH this small (measured: 1,000 spheres lose)
+# nor do single rays pay in a BVH this small: random rays (2^16, closest hit t and ids), packets'
+# time over single rays' on a top level of spheres: 357 nodes 0.72, 1,223 nodes 0.97, 3,729
+# nodes 1.26; in a mesh, whose face tests cost more in packets: icosphere(1) 29 nodes 0.84,
+# (2) 117 nodes 1.17, (3) 455 nodes 1.40, (4) 1,801 nodes 1.52
+MIN_NODES = 1536       # a top level over analytic objects alone
+MIN_MESH_NODES = 96    # a scene with a mesh
 INCOHERENT = 0.05      # median packet spread (see packet_spread) above which a batch may be sorted
 PROBE_RAYS = 8192      # traced unsorted first, to time the walk (queries._Launch.trace)
 SLOW_RAY_SECONDS = 2e-6  # the probe's time per ray above which the rest is sorted. Sorting
@@ -89,10 +94,11 @@ def sort_order(origins: np.ndarray, directions: np.ndarray) -> np.ndarray:
     return np.argsort(key)
 
 
-def incoherent(batch: RayBatch, bvh_nodes: int) -> bool:
-    """Whether ``batch`` is large and scattered enough, and the scene's BVH (``bvh_nodes``
-    nodes) big enough, to be worth sorting (packet_spread)."""
-    if batch.n < MIN_RAYS or bvh_nodes < MIN_NODES:
+def incoherent(batch: RayBatch, bvh_nodes: int, has_mesh: bool = False) -> bool:
+    """Whether ``batch`` is large and scattered enough (packet_spread), and the scene's BVH
+    (``bvh_nodes`` nodes, meshes' included) big enough, to be traced in single rays and
+    perhaps sorted."""
+    if batch.n < MIN_RAYS or bvh_nodes < (MIN_MESH_NODES if has_mesh else MIN_NODES):
         return False
     return packet_spread(rows(batch.origins, batch.n), rows(batch.directions, batch.n)) > \
         INCOHERENT

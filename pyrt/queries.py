@@ -144,7 +144,8 @@ class _Launch:
         self.precision = precision
         self.use_tiles(_tile_width(self.batch.shape, self.lanes, packed))
         self.may_reorder = (reorder and self.lanes > 1 and not self.tile_w and _has_bvh(packed)
-                            and coherence.incoherent(self.batch, len(packed.bvh)))
+                            and coherence.incoherent(self.batch, len(packed.bvh),
+                                                     _has_mesh(packed)))
         if self.may_reorder:
             # single rays: a packet of scattered rays walks the union of their paths, testing
             # every box and face on them in all its lanes for the one ray that needs it.
@@ -165,7 +166,9 @@ class _Launch:
             start = min(self.n, coherence.PROBE_RAYS, self.chunk)
             t0 = time.perf_counter()
             launch(0, start)
-            if (time.perf_counter() - t0) / start > coherence.SLOW_RAY_SECONDS:
+            # (a batch no longer than the probe has no rest to sort)
+            if start < self.n and (time.perf_counter() - t0) / start > \
+                    coherence.SLOW_RAY_SECONDS:
                 self.reorder_from(start)
         for s, e in self.chunks(start):
             launch(s, e)

@@ -542,9 +542,10 @@ def test_incoherent_batches_are_traced_sorted_with_the_same_results(dtype, rng, 
     tmin = rng.uniform(0, 0.5, n)
     tmax = rng.uniform(2, 12, n)
     kw = dict(rays=rays, tmin=tmin, tmax=tmax, dtype=dtype)
+    monkeypatch.setattr(coherence, "MIN_MESH_NODES", 10**9)
     job = queries._Launch(scene, rays, None, None, tmin, tmax, dtype, None, None, reorder=True)
-    assert not job.may_reorder  # its BVH is too small to pay for the sort (coherence.MIN_NODES)
-    monkeypatch.setattr(coherence, "MIN_NODES", 16)
+    assert not job.may_reorder  # a BVH too small to pay for single rays: packets
+    monkeypatch.setattr(coherence, "MIN_MESH_NODES", 96)  # this one's (~480 nodes) is not
     monkeypatch.setattr(coherence, "PROBE_RAYS", 1000)
     monkeypatch.setattr(coherence, "SLOW_RAY_SECONDS", 1e9)  # the probe says: a fast walk
     job = queries._Launch(scene, rays, None, None, tmin, tmax, dtype, None, None, reorder=True)
@@ -586,3 +587,25 @@ def test_incoherent_batches_are_traced_sorted_with_the_same_results(dtype, rng, 
     assert job.order is None and job.lanes == queries.lanes(job.cd, job.precision)
     assert coherence.packet_spread(np.zeros((6400, 3)), cam.reshape(-1, 3)) < 1e-3
     assert coherence.packet_spread(rays[:, :3], rays[:, 3:]) > 0.5
+
+
+def test_a_slow_batch_no_longer_than_the_probe_is_traced_whole(rng, monkeypatch):
+    """An incoherent batch of at most PROBE_RAYS rays is all probe: a slow walk leaves nothing
+    to sort (this crashed, sorting an empty rest, when the probe of such a batch was slow)."""
+    from pyrt import coherence, queries
+
+    v, f = icosphere(3)
+    scene = pyrt.Scene()
+    scene.add_mesh(v * 2, f)
+    n = 5000
+    o, d = rng.uniform(-6, 6, (n, 3)), rng.normal(size=(n, 3))
+    fast = scene.cast_rays(origins=o, directions=d)
+    monkeypatch.setattr(coherence, "MIN_MESH_NODES", 16)  # single rays, probed
+    job = queries._Launch(scene, None, o, d, 0.0, np.inf, None, None, None, reorder=True)
+    assert job.may_reorder
+    monkeypatch.setattr(coherence, "SLOW_RAY_SECONDS", 0.0)  # every walk is slow
+    monkeypatch.setattr(coherence, "PROBE_RAYS", n)
+    slow = scene.cast_rays(origins=o, directions=d)
+    for key in fast:
+        np.testing.assert_array_equal(slow[key], fast[key], err_msg=key)
+    assert fast.hit.mean() > 0.05
