@@ -18,7 +18,8 @@ import numpy as np
 from .rays import RayBatch, Source
 
 PACKET = 16            # rays per packet (kernels/common/real.h, 16 lanes)
-SAMPLE_PACKETS = 256   # packets sampled to judge a batch
+SAMPLE_PACKETS = 256   # packets sampled to judge a batch (at most; see packet_spread)
+MIN_SAMPLE_PACKETS = 64
 MIN_RAYS = 4096        # below this the sort costs more than it could save
 # nor do single rays pay in a BVH this small: random rays (2^16, closest hit t and ids), packets'
 # time over single rays' on a top level of spheres: 357 nodes 0.72, 1,223 nodes 0.97, 3,729
@@ -53,20 +54,32 @@ def packet_spread(origins: np.ndarray, directions: np.ndarray) -> float:
     rays sampled evenly through the batch of: the packet's largest origin distance from its
     mean origin over the diagonal of all origins' box, plus 1 − |mean unit direction| (0 for
     parallel rays, about 1 for random ones). A camera's rays score about 1e-5, random rays
-    about 1."""
+    about 1. Computed on each component's (packets, rays) array (numpy's reductions across
+    rows of 3-vectors made this 1 ms of every batch it judged), on a quarter of a small
+    batch's packets: 4,096 rays are judged in ~0.15 ms."""
     n = len(origins)
-    starts = np.unique(np.linspace(0, n - PACKET, min(SAMPLE_PACKETS, n // PACKET))
-                       .astype(np.int64))
+    # a quarter of a small batch's packets, at least MIN_SAMPLE_PACKETS, at most SAMPLE_PACKETS
+    count = max(1, min(n // PACKET, max(MIN_SAMPLE_PACKETS, min(SAMPLE_PACKETS, n // 64))))
+    starts = np.arange(count) * (n - PACKET) // max(count - 1, 1)
     idx = starts[:, None] + np.arange(PACKET)
-    o = origins[idx].astype(np.float64)
-    d = directions[idx].astype(np.float64)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        u = d / np.linalg.norm(d, axis=2, keepdims=True)
-        lo, hi = np.nanmin(o.reshape(-1, 3), axis=0), np.nanmax(o.reshape(-1, 3), axis=0)
-        diagonal = float(np.linalg.norm(hi - lo))
-        reach = np.linalg.norm(o - o.mean(axis=1, keepdims=True), axis=2).max(axis=1)
+    # (3, packets, rays) float64 arrays: every reduction below runs along contiguous rows
+    o = np.ascontiguousarray(np.moveaxis(np.asarray(origins[idx], np.float64), 2, 0))
+    d = np.ascontiguousarray(np.moveaxis(np.asarray(directions[idx], np.float64), 2, 0))
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        u = d / np.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2)
+        # rays that cannot hit (NaN, infinite, zero direction: a caller's masked rays) are
+        # left out, so that a batch with many of them is still judged by the others
+        valid = np.isfinite(o).all(axis=0) & np.isfinite(u).all(axis=0)
+        o, u = np.where(valid, o, 0.0), np.where(valid, u, 0.0)
+        count = valid.sum(axis=1)  # packets without one valid ray give NaN, dropped below
+        flat = np.where(valid, o, np.nan).reshape(3, -1)
+        lo, hi = np.fmin.reduce(flat, axis=1), np.fmax.reduce(flat, axis=1)  # NaN-blind
+        diagonal = float(np.sqrt(np.sum((hi - lo) ** 2)))
+        off = np.where(valid, o - (o.sum(axis=2) / count)[..., None], 0.0)
+        reach = np.sqrt(off[0] ** 2 + off[1] ** 2 + off[2] ** 2).max(axis=1)
+        m = u.sum(axis=2) / count
         spread = (reach / diagonal if diagonal > 0 else 0.0) + \
-            (1 - np.linalg.norm(u.mean(axis=1), axis=1))
+            (1 - np.sqrt(m[0] ** 2 + m[1] ** 2 + m[2] ** 2))
     spread = spread[np.isfinite(spread)]
     return float(np.median(spread)) if len(spread) else 0.0
 

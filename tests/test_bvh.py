@@ -589,6 +589,32 @@ def test_incoherent_batches_are_traced_sorted_with_the_same_results(dtype, rng, 
     assert coherence.packet_spread(rays[:, :3], rays[:, 3:]) > 0.5
 
 
+def test_masked_rays_do_not_change_how_a_batch_is_judged(rng):
+    """Rays a caller masks out (NaN, zero direction) are left out of packet_spread: random rays
+    with 40 % of them masked are still scattered, a camera's still coherent (the NaN lanes
+    made nearly every sampled packet's spread NaN, and the batch was judged by the few left,
+    or by none)."""
+    from pyrt import coherence
+
+    n = 20000
+    o, d = rng.uniform(-6, 6, (n, 3)), rng.normal(size=(n, 3))
+    jj, ii = np.divmod(np.arange(n), 200)
+    cam = np.stack([(ii - 100) / 200, (jj - 50) / 200, np.ones(n)], -1)
+    masked = rng.random(n) < 0.4
+    for origins, directions, scattered in ((o, d, True), (np.zeros((n, 3)), cam, False)):
+        for how in ("nan origin", "nan direction", "zero direction"):
+            oo, dd = origins.copy(), directions.copy()
+            if how == "nan origin":
+                oo[masked] = np.nan
+            elif how == "nan direction":
+                dd[masked, 1] = np.nan
+            else:
+                dd[masked] = 0.0
+            spread = coherence.packet_spread(oo, dd)
+            assert (spread > 0.5) if scattered else (spread < 1e-3), (how, spread)
+    assert coherence.packet_spread(np.full((n, 3), np.nan), d) == 0.0  # nothing to judge
+
+
 def test_a_slow_batch_no_longer_than_the_probe_is_traced_whole(rng, monkeypatch):
     """An incoherent batch of at most PROBE_RAYS rays is all probe: a slow walk leaves nothing
     to sort (this crashed, sorting an empty rest, when the probe of such a batch was slow)."""
