@@ -149,8 +149,10 @@ def _declare_scalars(kernel, args: list) -> None:
     per kernel and signature: it then packs them itself, where an undeclared scalar cost
     ~11 µs to set (measured, PyOpenCL 2026.1 on PoCL; a query passes nine: ~0.1 ms of a
     small batch's time), against ~0.2 µs for a buffer."""
-    signature = tuple(None if isinstance(a, cl.MemoryObjectHolder) else np.asarray(a).dtype
-                      for a in args)
+    if not all(a is None or isinstance(a, (cl.MemoryObjectHolder, np.generic)) for a in args):
+        return  # something else (a caller's own kind of argument): PyOpenCL's general path
+    # buffers and None (a null buffer) are not scalars
+    signature = tuple(a.dtype if isinstance(a, np.generic) else None for a in args)
     if getattr(kernel, "_pyrt_signature", None) != signature:
         kernel.set_scalar_arg_dtypes(list(signature))
         kernel._pyrt_signature = signature

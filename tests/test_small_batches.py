@@ -87,22 +87,25 @@ def test_output_block_places_arrays_where_sub_buffers_may_start(cd):
 
 def test_scalar_arguments_reach_the_kernel(cd):
     """buffers.launch declares the scalar arguments' types to PyOpenCL (packed by it, not
-    guessed); a wrong packing would scramble these values, and a kernel launched again with
-    other values must see those."""
+    guessed; None, a null buffer, is no scalar); a wrong packing would scramble these values,
+    and a kernel launched again with other values must see those."""
     prg = cl.Program(cd.context, """
         __kernel void affine(__global float *out, const float a, const uint b, const ulong n,
-                             const int c)
+                             __global float *extra, const int c)
         {
             size_t i = get_global_id(0);
             if (i < n)
                 out[i] = a * (float)i + (float)b + (float)c;
+            if (extra && i < n)
+                extra[i] = 1.0f;
         }""").build()
     knl = cl.Kernel(prg, "affine")
     for a, b, c, n in ((2.5, 7, -3, 100), (-0.25, 4000000000, 11, 37)):
         out = np.full(128, np.nan, np.float32)
         buf = buffers.output_buffer(cd, out)
+        extra = None  # a null buffer (the renderer passes one for each output not asked for)
         buffers.launch(cd, knl, n, 64, [buf, np.float32(a), np.uint32(b), np.uint64(n),
-                                        np.int32(c)], [(buf, out)])
+                                        extra, np.int32(c)], [(buf, out)])
         i = np.arange(n, dtype=np.float32)
         np.testing.assert_array_equal(out[:n], np.float32(a) * i + np.float32(b) + np.float32(c))
         assert np.isnan(out[n:]).all()
