@@ -4,7 +4,9 @@
 1024×1024 pinhole rays from (0, 0, −3) toward the origin, 60° field of view, passed to pyrt as
 the image they are, (1024, 1024, 3) (so its packets are tiles of 4x4 or 4x2 pixels), and flat
 for comparison; the peers get the same rays flat; pyrt and the peers timed in turns, medians of
-7 rounds, and each peer's ratio also round by round (median, least and largest). Build: ``pyrt.bvh.build`` alone and the whole first
+7 rounds, and each peer's ratio also round by round (median, least and largest). Then 2^18
+random rays (origins in [−2, 2]³, random directions) at each mesh, closest hit and occlusion
+against the same peers. Build: ``pyrt.bvh.build`` alone and the whole first
 query (packing and BVH). Closest hit: ``cast_rays(surface=False)`` (t and ids) and every output,
 against Open3D's ``RaycastingScene.cast_rays`` (open3d-cpu; it needs Debian's libusb-1.0-0),
 embreex (one thread, ``rtcIntersect1`` in a loop) and Mitsuba 3's ``llvm_ad_rgb``
@@ -36,8 +38,9 @@ def pinhole(n: int = 1024, fov_deg: float = 60.0):
     return np.array([0.0, 0.0, -3.0], np.float32), d.astype(np.float32)
 
 
-def open3d_workload(v, f, o, d):
-    """(callable casting the rays, "") or (None, why not)."""
+def open3d_workload(v, f, o, d, occlusion: bool = False):
+    """(callable casting the rays, or with ``occlusion`` testing them, "") or (None, why
+    not)."""
     try:
         import open3d as o3d
     except Exception as exc:  # noqa: BLE001 - a missing peer is a note, never a failure
@@ -47,6 +50,8 @@ def open3d_workload(v, f, o, d):
                         o3d.core.Tensor(f.astype(np.uint32)))
     rays = o3d.core.Tensor(np.ascontiguousarray(
         np.concatenate([np.broadcast_to(o, d.shape), d], axis=1)))
+    if occlusion:
+        return (lambda: scene.test_occlusions(rays)), ""
     return (lambda: scene.cast_rays(rays)), ""
 
 
@@ -158,7 +163,36 @@ def main(argv=None) -> None:
                 print(f"  {label}: {rate:.1f} Mrays/s (pyrt t and ids {ids / rate:.2f}x, every "
                       f"output {full / rate:.2f}x; t and ids in each round {mid:.2f}x, "
                       f"{lo:.2f}-{hi:.2f}x)")
+        random_rays(scene, v, f, repeat)
     print("many objects: python -m benchmarks.objects")
+
+
+RANDOM_RAYS = 1 << 18
+
+
+def random_rays(scene, v, f, repeat: int) -> None:
+    """Incoherent rays (a Monte Carlo or view-factor workload): RANDOM_RAYS origins uniform in
+    [−2, 2]³ around the unit icosphere, directions uniform; closest hit and occlusion, pyrt
+    against the peers on the same rays."""
+    rng = np.random.default_rng(11)
+    o = rng.uniform(-2, 2, (RANDOM_RAYS, 3)).astype(np.float32)
+    d = rng.normal(size=(RANDOM_RAYS, 3)).astype(np.float32)
+    work = {"ids": lambda: scene.cast_rays(origins=o, directions=d, surface=False),
+            "full": lambda: scene.cast_rays(origins=o, directions=d),
+            "occlusion": lambda: scene.test_occlusions(origins=o, directions=d)}
+    for label, make in PEERS:
+        fn, _ = make(v, f, o, d)
+        if fn is not None:
+            work[label] = fn
+    occluded, _ = open3d_workload(v, f, o, d, occlusion=True)
+    if occluded is not None:
+        work["open3d test_occlusions"] = occluded
+    rates = interleaved_rates(work, RANDOM_RAYS, repeat)
+    print(f"  random rays ({RANDOM_RAYS:,}, origins in [-2, 2]^3): pyrt t and ids "
+          f"{rates['ids']:.1f} Mrays/s, every output {rates['full']:.1f}, occlusion "
+          f"{rates['occlusion']:.1f}; " + ", ".join(
+              f"{k} {r:.1f} (pyrt {rates['occlusion' if 'occlusion' in k else 'ids'] / r:.2f}x)"
+              for k, r in rates.items() if k not in ("ids", "full", "occlusion")))
 
 
 if __name__ == "__main__":
