@@ -80,8 +80,12 @@ def packet_spread(origins: np.ndarray, directions: np.ndarray) -> float:
         m = u.sum(axis=2) / count
         spread = (reach / diagonal if diagonal > 0 else 0.0) + \
             (1 - np.sqrt(m[0] ** 2 + m[1] ** 2 + m[2] ** 2))
-    spread = spread[np.isfinite(spread)]
-    return float(np.median(spread)) if len(spread) else 0.0
+    spread = np.sort(spread[np.isfinite(spread)])
+    k = len(spread)
+    if not k:
+        return 0.0
+    # the median (np.median's own checks cost 20 µs here)
+    return float(spread[k // 2] if k % 2 else (spread[k // 2 - 1] + spread[k // 2]) / 2)
 
 
 def sort_order(origins: np.ndarray, directions: np.ndarray) -> np.ndarray:
