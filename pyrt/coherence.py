@@ -56,7 +56,7 @@ def packet_spread(origins: np.ndarray, directions: np.ndarray) -> float:
     parallel rays, about 1 for random ones). A camera's rays score about 1e-5, random rays
     about 1. Computed on each component's (packets, rays) array (numpy's reductions across
     rows of 3-vectors made this 1 ms of every batch it judged), on a quarter of a small
-    batch's packets: 4,096 rays are judged in ~0.15 ms."""
+    batch's packets: 4,096 rays are judged in ~0.2 ms."""
     n = len(origins)
     # a quarter of a small batch's packets, at least MIN_SAMPLE_PACKETS, at most SAMPLE_PACKETS
     count = max(1, min(n // PACKET, max(MIN_SAMPLE_PACKETS, min(SAMPLE_PACKETS, n // 64))))
@@ -71,13 +71,13 @@ def packet_spread(origins: np.ndarray, directions: np.ndarray) -> float:
         # left out, so that a batch with many of them is still judged by the others
         valid = np.isfinite(o).all(axis=0) & np.isfinite(u).all(axis=0)
         o, u = np.where(valid, o, 0.0), np.where(valid, u, 0.0)
-        count = valid.sum(axis=1)  # packets without one valid ray give NaN, dropped below
+        per_packet = valid.sum(axis=1)  # packets without a valid ray give NaN, dropped below
         flat = np.where(valid, o, np.nan).reshape(3, -1)
         lo, hi = np.fmin.reduce(flat, axis=1), np.fmax.reduce(flat, axis=1)  # NaN-blind
         diagonal = float(np.sqrt(np.sum((hi - lo) ** 2)))
-        off = np.where(valid, o - (o.sum(axis=2) / count)[..., None], 0.0)
+        off = np.where(valid, o - (o.sum(axis=2) / per_packet)[..., None], 0.0)
         reach = np.sqrt(off[0] ** 2 + off[1] ** 2 + off[2] ** 2).max(axis=1)
-        m = u.sum(axis=2) / count
+        m = u.sum(axis=2) / per_packet
         spread = (reach / diagonal if diagonal > 0 else 0.0) + \
             (1 - np.sqrt(m[0] ** 2 + m[1] ** 2 + m[2] ** 2))
     spread = np.sort(spread[np.isfinite(spread)])

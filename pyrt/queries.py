@@ -236,8 +236,8 @@ class _Launch:
 
 
 # Batches of at most this many rays (in one chunk) get their outputs in one block, read back
-# with one map (buffers.output_block): a 256-ray query's every output 470 -> ~390 µs; larger
-# ones an array each, so that a result kept alone (t_hit, say) does not hold the others.
+# with one map instead of one per array (buffers.output_block; ~15 µs a map); larger ones an
+# array each, so that a result kept alone (t_hit, say) does not hold the others alive.
 SMALL_BATCH = 1 << 16
 
 
