@@ -20,7 +20,7 @@ import pyrt
 
 from . import numba_baselines
 from .intersect import interleaved_times, make_rays
-from .mesh import embreex_workload
+from .mesh import embreex_workload, open3d_workload
 
 SPHERE_CALLS = 100
 CALLS = 200
@@ -52,28 +52,6 @@ def sphere_calls(repeat: int) -> None:
             for name, t in times.items()), flush=True)
 
 
-def _open3d(v, f, o, d):
-    """(cast, occlusions) callables on Open3D's RaycastingScene, or None."""
-    try:
-        import open3d as o3d
-    except Exception:  # noqa: BLE001 - a missing peer is a note, never a failure
-        return None
-    scene = o3d.t.geometry.RaycastingScene()
-    scene.add_triangles(o3d.core.Tensor(v.astype(np.float32)),
-                        o3d.core.Tensor(f.astype(np.uint32)))
-    rays = np.ascontiguousarray(np.concatenate([np.broadcast_to(o, d.shape), d], axis=1),
-                                np.float32)
-
-    def cast():  # the caller's numpy rays in, numpy results out, as pyrt's calls
-        hits = scene.cast_rays(o3d.core.Tensor(rays))
-        return hits["t_hit"].numpy(), hits["geometry_ids"].numpy()
-
-    def occluded():
-        return scene.test_occlusions(o3d.core.Tensor(rays)).numpy()
-
-    return cast, occluded
-
-
 def mesh_calls(repeat: int) -> None:
     """Microseconds a call on a small mesh, pyrt and its peers in turns."""
     try:
@@ -95,11 +73,12 @@ def mesh_calls(repeat: int) -> None:
         work = {"cast_rays": lambda: scene.cast_rays(origins=o, directions=d),
                 "t,ids": lambda: scene.cast_rays(origins=o, directions=d, surface=False),
                 "test_occlusions": lambda: scene.test_occlusions(origins=o, directions=d)}
-        o3d = _open3d(v, f, o, d)
-        if o3d is None:
-            notes.append("open3d unavailable")
-        else:
-            work["open3d cast_rays"], work["open3d test_occlusions"] = o3d
+        for label, occlusion in (("open3d cast_rays", False), ("open3d test_occlusions", True)):
+            fn, note = open3d_workload(v, f, o, d, occlusion=occlusion)
+            if fn is None:
+                notes.append(note)
+            else:
+                work[label] = fn
         fn, note = embreex_workload(v, f, o, d)
         if fn is None:
             notes.append(note)
