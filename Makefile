@@ -43,6 +43,7 @@ bench: $(STAMP_TEST)
 	$(PY) -m benchmarks.render
 	$(PY) -m benchmarks.mesh
 	$(PY) -m benchmarks.objects
+	$(PY) -m benchmarks.latency
 
 venv: $(PY)
 
