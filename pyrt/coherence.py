@@ -70,9 +70,9 @@ def packet_spread(origins: np.ndarray, directions: np.ndarray) -> float:
         # rays that cannot hit (NaN, infinite, zero direction: a caller's masked rays) are
         # left out, so that a batch with many of them is still judged by the others
         valid = np.isfinite(o).all(axis=0) & np.isfinite(u).all(axis=0)
+        flat = np.where(valid, o, np.nan).reshape(3, -1)
         o, u = np.where(valid, o, 0.0), np.where(valid, u, 0.0)
         per_packet = valid.sum(axis=1)  # packets without a valid ray give NaN, dropped below
-        flat = np.where(valid, o, np.nan).reshape(3, -1)
         lo, hi = np.fmin.reduce(flat, axis=1), np.fmax.reduce(flat, axis=1)  # NaN-blind
         diagonal = float(np.sqrt(np.sum((hi - lo) ** 2)))
         off = np.where(valid, o - (o.sum(axis=2) / per_packet)[..., None], 0.0)

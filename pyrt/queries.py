@@ -277,7 +277,7 @@ def cast_rays(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk
             whole = block if (s, e) == (0, job.n) else None  # a first probe launch is not
             job.run("scene_closest_hit", s, e, [a[s:e] for a in out[:4]] +
                     [a[part] for a in out[4:]], surface=surface,
-                    written=None if surface else 4, block=whole)
+                    written=None if surface else 4, block=whole)  # t, geom, prim, hit
         job.trace(launch, surface)
         job.restore(out if surface else out[:4])
     return _hits(out, job.batch.shape, surface)
