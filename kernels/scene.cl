@@ -601,6 +601,42 @@ PYRT_FN void pyrt_find_closest(pyrt_best *best, pyrt_ray r, wvec3 ow, wvec3 dw, 
     })
 }
 
+/* ---- the early exit of single rays ------------------------------------------------------
+ * Whether a one-ray work-item's ray r (PYRT_LANES = 1: incoherent batches on the CPU, GPUs)
+ * misses the root box that holds everything it could meet within (t_min, t_max): that of
+ * the scene's only object, an untransformed mesh, or that of the top-level BVH when no
+ * unbounded object lies outside it. Its answers are then misses, stored straight away instead
+ * of after the walk's set-up (validity, the widened ray, the object loop, the slab inverse and
+ * the shear, the best-hit record: ~300 instructions, where such a ray's whole walk is one
+ * box test). 73 % of the benchmark's random rays miss the icospheres' boxes: 2^18 of them,
+ * alternating processes, 10.6-10.8 -> 12.1-12.7 Mrays/s at icosphere(6). Packets do without:
+ * at the 1.3M-face icosphere a camera's 16-lane packets (70 % of which miss its box) were
+ * 2-4 % slower with the exit than without. It is the walk's own first test on the same
+ * values (pyrt_box_hit with T_HI = t_max, PYRT_BVH_WALK), so it decides as the walk would;
+ * an invalid ray (which the walk skips) can only keep the exit from being taken. */
+PYRT_FN bool pyrt_single_ray_misses_all(pyrt_ray r, const int n_obj,
+                                        __global const int *obj_i, __global const real *bvh,
+                                        __global const int *top)
+{
+#if PYRT_LANES == 1
+    int root = -1;
+    if (top[0] >= 0) { /* a top-level BVH, and no unbounded objects outside it */
+        if (top[1] == 0)
+            root = top[0];
+    } else if (PYRT_HAS(PYRT_MESH) && n_obj == 1 && obj_i[0] == PYRT_MESH &&
+               (obj_i[1] & PYRT_FLAG_TRANSFORM) == 0) {
+        root = obj_i[3];
+    }
+    if (root < 0)
+        return false;
+    realv entry;
+    vec3 inv = pyrt_slab_inverse(r.d);
+    return !pyrt_any(pyrt_box_hit(pyrt_node(bvh, root), r.o, inv, r.t_min, r.t_max, &entry));
+#else
+    return false;
+#endif
+}
+
 /* The closest hit of work-item w's lanes and its outputs (scene_closest_hit). */
 /* Outputs: t (n) real, INFINITY on a miss; geom (n) int, −1; prim (n) int, −1; hit (n) uchar;
  * uv (n, 2) real;
@@ -664,6 +700,43 @@ PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, bool real_ra
 #endif
 }
 
+/* pyrt_closest's outputs for lanes that all missed: what it stores for them. */
+PYRT_FN void pyrt_store_misses(size_t w, const uint tile_w, const ulong n_rays,
+                               __global real *t_out, __global int *geom_out,
+                               __global int *prim_out, __global uchar *hit_out,
+                               __global real *uv_out, __global real *normal_out,
+                               __global uchar *front_out)
+{
+    realv t_hit = (realv)INFINITY, zero = (realv)R(0.0);
+    idxv none = (idxv)(-1), no = (idxv)0;
+    PYRT_STORE_LANES(w, {
+        t_out[i] = PYRT_AT(t_hit);
+        geom_out[i] = (int)PYRT_AT(none);
+        prim_out[i] = (int)PYRT_AT(none);
+        hit_out[i] = (uchar)PYRT_AT(no);
+    }, {
+        pyrt_store_rows(t_hit, t_out + i0, pyrt_row);
+        pyrt_store_int_rows(none, geom_out + i0, pyrt_row);
+        pyrt_store_int_rows(none, prim_out + i0, pyrt_row);
+        pyrt_store_uchar_rows(no, hit_out + i0, pyrt_row);
+    })
+#if PYRT_WITH_SURFACE
+    vec3 n = v3_zero();
+    PYRT_STORE_LANES(w, {
+        uv_out[2 * i] = PYRT_AT(zero);
+        uv_out[2 * i + 1] = PYRT_AT(zero);
+        normal_out[3 * i] = PYRT_AT(n.x);
+        normal_out[3 * i + 1] = PYRT_AT(n.y);
+        normal_out[3 * i + 2] = PYRT_AT(n.z);
+        front_out[i] = (uchar)PYRT_AT(no);
+    }, {
+        pyrt_store2_rows(zero, zero, uv_out + 2 * i0, pyrt_row);
+        pyrt_store3_rows(n, normal_out + 3 * i0, pyrt_row);
+        pyrt_store_uchar_rows(no, front_out + i0, pyrt_row);
+    })
+#endif
+}
+
 #ifndef PYRT_NO_SCENE_KERNELS /* render.cl includes this file for its routines only */
 __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global int *geom_out,
                                 __global int *prim_out, __global uchar *hit_out,
@@ -672,6 +745,11 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
 {
     size_t w = get_global_id(0);
     pyrt_ray r = PYRT_LOAD_RAYS(w);
+    if (pyrt_single_ray_misses_all(r, n_obj, obj_i, bvh, top)) {
+        pyrt_store_misses(w, tile_w, n_rays, t_out, geom_out, prim_out, hit_out, uv_out,
+                          normal_out, front_out);
+        return;
+    }
     pyrt_closest(w, r, w3_of(r.o), w3_of(r.d), true, obj_i, obj_r, n_obj, tri_r, bvh, tri_face,
                  top, tile_w, n_rays, t_out, geom_out, prim_out, hit_out, uv_out, normal_out,
                  front_out);
@@ -766,7 +844,9 @@ PYRT_FN idxv pyrt_tally(pyrt_ray r, __global const int *obj_i, __global const wi
 __kernel void scene_any_hit(PYRT_SCENE_ARGS, __global uchar *occluded_out)
 {
     size_t w = get_global_id(0);
-    idxv count = pyrt_tally(PYRT_LOAD_RAYS(w), obj_i, obj_r, n_obj, tri_r, bvh, top, true, 0, -1);
+    pyrt_ray r = PYRT_LOAD_RAYS(w);
+    idxv count = pyrt_single_ray_misses_all(r, n_obj, obj_i, bvh, top)
+                     ? (idxv)0 : pyrt_tally(r, obj_i, obj_r, n_obj, tri_r, bvh, top, true, 0, -1);
     PYRT_STORE_LANES(w, { occluded_out[i] = PYRT_AT(count) > 0 ? 1 : 0; },
                      { pyrt_store_uchar_rows(count > 0 ? (idxv)1 : (idxv)0, occluded_out + i0,
                                              pyrt_row); })
@@ -776,8 +856,9 @@ __kernel void scene_any_hit(PYRT_SCENE_ARGS, __global uchar *occluded_out)
 __kernel void scene_count(PYRT_SCENE_ARGS, __global int *count_out)
 {
     size_t w = get_global_id(0);
-    idxv count = pyrt_tally(PYRT_LOAD_RAYS(w), obj_i, obj_r, n_obj, tri_r, bvh, top, false, 0,
-                            -1);
+    pyrt_ray r = PYRT_LOAD_RAYS(w);
+    idxv count = pyrt_single_ray_misses_all(r, n_obj, obj_i, bvh, top)
+                     ? (idxv)0 : pyrt_tally(r, obj_i, obj_r, n_obj, tri_r, bvh, top, false, 0, -1);
     PYRT_STORE_LANES(w, { count_out[i] = (int)PYRT_AT(count); },
                      { pyrt_store_int_rows(count, count_out + i0, pyrt_row); })
 }
