@@ -601,24 +601,22 @@ PYRT_FN void pyrt_find_closest(pyrt_best *best, pyrt_ray r, wvec3 ow, wvec3 dw, 
     })
 }
 
-/* ---- the early exit of single rays ------------------------------------------------------
- * Whether a one-ray work-item's ray r (PYRT_LANES = 1: incoherent batches on the CPU, GPUs)
- * misses the root box that holds everything it could meet within (t_min, t_max): that of
- * the scene's only object, an untransformed mesh, or that of the top-level BVH when no
- * unbounded object lies outside it. Its answers are then misses, stored straight away instead
- * of after the walk's set-up (validity, the widened ray, the object loop, the slab inverse and
- * the shear, the best-hit record: ~300 instructions, where such a ray's whole walk is one
- * box test). 73 % of the benchmark's random rays miss the icospheres' boxes: 2^18 of them,
- * alternating processes, 10.6-10.8 -> 12.1-12.7 Mrays/s at icosphere(6). Packets do without:
- * at the 1.3M-face icosphere a camera's 16-lane packets (70 % of which miss its box) were
- * 2-4 % slower with the exit than without. It is the walk's own first test on the same
- * values (pyrt_box_hit with T_HI = t_max, PYRT_BVH_WALK), so it decides as the walk would;
- * an invalid ray (which the walk skips) can only keep the exit from being taken. */
-PYRT_FN bool pyrt_single_ray_misses_all(pyrt_ray r, const int n_obj,
-                                        __global const int *obj_i, __global const real *bvh,
-                                        __global const int *top)
+/* ---- the early exit -----------------------------------------------------------------------
+ * Whether no lane of a work-item's rays r meets the root box that holds everything they could
+ * meet within (t_min, t_max): that of the scene's only object, an untransformed mesh, or that
+ * of the top-level BVH when no unbounded object lies outside it. The answers are then misses,
+ * stored straight away instead of after the walk's set-up (validity, the widened ray, the
+ * object loop, the slab inverse and the shear, the best-hit record: ~300 instructions a single
+ * ray, ~760 a packet, where the whole walk is one box test). 73 % of the benchmark's random
+ * rays and 70 % of its camera packets miss the icospheres' boxes: 2^18 random rays,
+ * alternating processes, 10.6-10.8 -> 12.1-12.7 Mrays/s at icosphere(6); 1024x1024 camera
+ * rays 13.6-14.1 -> 13.4-13.7 ms (sub 6) and 28.9-29.3 -> 28.8-29.1 (sub 8), a cast whose rays
+ * all miss 2.7-2.9 -> 1.2-1.4 ms. It is the walk's own first test on the same values
+ * (pyrt_box_hit with T_HI = t_max, PYRT_BVH_WALK), so it decides as the walk would; an
+ * invalid ray (which the walk skips) can only keep the exit from being taken. */
+PYRT_FN bool pyrt_misses_everything(pyrt_ray r, const int n_obj, __global const int *obj_i,
+                                    __global const real *bvh, __global const int *top)
 {
-#if PYRT_LANES == 1
     int root = -1;
     if (top[0] >= 0) { /* a top-level BVH, and no unbounded objects outside it */
         if (top[1] == 0)
@@ -632,9 +630,6 @@ PYRT_FN bool pyrt_single_ray_misses_all(pyrt_ray r, const int n_obj,
     realv entry;
     vec3 inv = pyrt_slab_inverse(r.d);
     return !pyrt_any(pyrt_box_hit(pyrt_node(bvh, root), r.o, inv, r.t_min, r.t_max, &entry));
-#else
-    return false;
-#endif
 }
 
 /* The closest hit of work-item w's lanes and its outputs (scene_closest_hit). */
@@ -745,7 +740,7 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
 {
     size_t w = get_global_id(0);
     pyrt_ray r = PYRT_LOAD_RAYS(w);
-    if (pyrt_single_ray_misses_all(r, n_obj, obj_i, bvh, top)) {
+    if (pyrt_misses_everything(r, n_obj, obj_i, bvh, top)) {
         pyrt_store_misses(w, tile_w, n_rays, t_out, geom_out, prim_out, hit_out, uv_out,
                           normal_out, front_out);
         return;
@@ -845,7 +840,7 @@ __kernel void scene_any_hit(PYRT_SCENE_ARGS, __global uchar *occluded_out)
 {
     size_t w = get_global_id(0);
     pyrt_ray r = PYRT_LOAD_RAYS(w);
-    idxv count = pyrt_single_ray_misses_all(r, n_obj, obj_i, bvh, top)
+    idxv count = pyrt_misses_everything(r, n_obj, obj_i, bvh, top)
                      ? (idxv)0 : pyrt_tally(r, obj_i, obj_r, n_obj, tri_r, bvh, top, true, 0, -1);
     PYRT_STORE_LANES(w, { occluded_out[i] = PYRT_AT(count) > 0 ? 1 : 0; },
                      { pyrt_store_uchar_rows(count > 0 ? (idxv)1 : (idxv)0, occluded_out + i0,
@@ -857,7 +852,7 @@ __kernel void scene_count(PYRT_SCENE_ARGS, __global int *count_out)
 {
     size_t w = get_global_id(0);
     pyrt_ray r = PYRT_LOAD_RAYS(w);
-    idxv count = pyrt_single_ray_misses_all(r, n_obj, obj_i, bvh, top)
+    idxv count = pyrt_misses_everything(r, n_obj, obj_i, bvh, top)
                      ? (idxv)0 : pyrt_tally(r, obj_i, obj_r, n_obj, tri_r, bvh, top, false, 0, -1);
     PYRT_STORE_LANES(w, { count_out[i] = (int)PYRT_AT(count); },
                      { pyrt_store_int_rows(count, count_out + i0, pyrt_row); })

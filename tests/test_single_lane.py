@@ -11,7 +11,7 @@ import numpy as np
 
 import pyrt
 import pyrt.renderer as pr
-from pyrt import queries, reference
+from pyrt import pack, queries, reference
 from pyrt.math.povray import povray_rotate, povray_translate
 from pyrt.math.transforms import scale
 
@@ -98,8 +98,8 @@ def test_renders_give_the_packet_builds_image(monkeypatch):
 
 
 def _lone_mesh_rays(vertices: np.ndarray, rng) -> tuple[np.ndarray, np.ndarray]:
-    """Rays at a lone mesh that test the one-lane build's early exit (scene.cl,
-    pyrt_single_ray_misses_all): most miss its box; some run in the planes of the box's faces
+    """Rays at a lone mesh that test the kernels' early exit (scene.cl,
+    pyrt_misses_everything): most miss its box; some run in the planes of the box's faces
     through the vertices that touch them (the box is widened by a few ulps only); some are
     invalid."""
     centre = vertices.mean(axis=0)
@@ -121,43 +121,47 @@ def _lone_mesh_rays(vertices: np.ndarray, rng) -> tuple[np.ndarray, np.ndarray]:
             np.concatenate([d, touching_d, invalid_d]))
 
 
-def test_a_lone_meshs_early_exit_gives_the_packet_builds_answers(dtype, rng, monkeypatch):
-    """One-lane work-items whose ray misses a lone untransformed mesh's root box store the miss
-    without the walk's set-up: every query must still answer as the packet build (which has
-    no such exit) and the float64 reference."""
+def test_a_lone_meshs_early_exit(dtype, rng, monkeypatch):
+    """Work-items whose rays all miss a lone untransformed mesh's root box store misses before
+    the walk's set-up: every query must answer as for the same mesh beside a far, never-met
+    sphere (two objects: no exit), in the packet and the one-lane build, and as the float64
+    reference does."""
     import trimesh
 
     m = trimesh.creation.icosphere(subdivisions=2)
     vertices = np.asarray(m.vertices) * [1.5, 1.0, 0.7] + [0.3, -0.2, 0.5]
     scene = pyrt.Scene()
     scene.add_mesh(vertices, np.asarray(m.faces))
+    no_exit = pyrt.Scene()
+    no_exit.add_mesh(vertices, np.asarray(m.faces))
+    no_exit.add_sphere([1e4, 1e4, 1e4], 1e-3)
     o, d = _lone_mesh_rays(vertices, rng)
-    # the same rays with windows that end before the mesh or start after it
-    far = np.full(len(o), 20.0)
+    far = np.full(len(o), 20.0)  # windows that start after the mesh
+    first = scene.cast_rays(origins=o, directions=d, dtype=dtype, surface=False)
+    just = np.where(first.hit, first.t_hit * 1.0001, 1.0)  # windows ending just past the hit
 
-    def answers():
+    def answers(s):
         out = {f"cast {k}": v for k, v in
-               scene.cast_rays(origins=o, directions=d, dtype=dtype).items()}
-        out.update({f"ids {k}": v for k, v in scene.cast_rays(
+               s.cast_rays(origins=o, directions=d, dtype=dtype).items()}
+        out.update({f"ids {k}": v for k, v in s.cast_rays(
             origins=o, directions=d, dtype=dtype, surface=False).items()})
-        out["occluded"] = scene.test_occlusions(origins=o, directions=d, dtype=dtype)
-        out["count"] = scene.count_intersections(origins=o, directions=d, dtype=dtype)
-        out["before"] = scene.cast_rays(origins=o, directions=d, dtype=dtype, tmax=0.5,
-                                        surface=False).hit
-        out["after"] = scene.test_occlusions(origins=o, directions=d, dtype=dtype, tmin=far)
-        # windows that end just past each hit: the exit must not cut them short
-        out["just"] = scene.cast_rays(origins=o, directions=d, dtype=dtype, tmax=just,
-                                      surface=False).hit
+        out["occluded"] = s.test_occlusions(origins=o, directions=d, dtype=dtype)
+        out["count"] = s.count_intersections(origins=o, directions=d, dtype=dtype)
+        out["before"] = s.cast_rays(origins=o, directions=d, dtype=dtype, tmax=0.5,
+                                    surface=False).hit
+        out["after"] = s.test_occlusions(origins=o, directions=d, dtype=dtype, tmin=far)
+        out["just"] = s.cast_rays(origins=o, directions=d, dtype=dtype, tmax=just,
+                                  surface=False).hit
         return out
 
-    first = scene.cast_rays(origins=o, directions=d, dtype=dtype, surface=False)
-    just = np.where(first.hit, first.t_hit * 1.0001, 1.0)
-
-    packets = answers()
+    runs = [answers(scene), answers(no_exit)]
     _one_lane(monkeypatch)
-    single = answers()
-    for key in packets:
-        np.testing.assert_array_equal(single[key], packets[key], err_msg=key)
+    runs += [answers(scene), answers(no_exit)]
+    assert not (runs[1]["ids geometry_ids"] == 1).any()  # the far sphere is never met
+    for run in runs[1:]:
+        for key in runs[0]:
+            np.testing.assert_array_equal(run[key], runs[0][key], err_msg=key)
+    single = runs[2]
     # and the reference: the same hit or miss wherever a ray is not within 1e-6 of grazing
     valid = slice(0, len(o) - 3)  # the reference's perturbed rays need valid ones
     stable, (t_ref, geom_ref, _, _) = reference.stable_rays(scene.objects, o[valid], d[valid],
@@ -177,38 +181,46 @@ def test_a_lone_meshs_early_exit_gives_the_packet_builds_answers(dtype, rng, mon
 def test_the_early_exit_over_a_top_level_bvh(dtype, rng, monkeypatch):
     """The same exit over a top-level BVH (256 bounded objects or more): rays that miss the
     objects' union box store misses at once, unless an unbounded object (a plane, outside the
-    top level) may still be met."""
+    top level) may still be met. Answers as the loop over the objects (no top level, no exit)
+    and the reference give."""
     centres = rng.uniform(-3, 3, (300, 3))
-    scene = pyrt.Scene()
-    scene.add_spheres(centres, 0.2)
     u = rng.normal(size=(5000, 3))
     o = u / np.linalg.norm(u, axis=1)[:, None] * 8.0
     d = np.where(rng.random((5000, 1)) < 0.5, rng.normal(size=(5000, 3)),
                  rng.normal(scale=2.0, size=(5000, 3)) - o)  # half random, half aimed in
 
+    def scenes():
+        spheres, with_plane = pyrt.Scene(), pyrt.Scene()
+        for s in (spheres, with_plane):
+            s.add_spheres(centres, 0.2)
+        with_plane.add_plane([0, 1, 0], -5)  # below the spheres' box
+        return spheres, with_plane
+
     def answers(s):
-        return {"ids": s.cast_rays(origins=o, directions=d, dtype=dtype, surface=False),
+        hits = s.cast_rays(origins=o, directions=d, dtype=dtype, surface=False)
+        return {**{k: hits[k] for k in ("t_hit", "geometry_ids", "primitive_ids", "hit")},
                 "occluded": s.test_occlusions(origins=o, directions=d, dtype=dtype),
                 "count": s.count_intersections(origins=o, directions=d, dtype=dtype,
                                                tmax=12.0)}
 
-    with_plane = pyrt.Scene()
-    with_plane.add_spheres(centres, 0.2)
-    with_plane.add_plane([0, 1, 0], -5)  # below the spheres' box
-    packets = [answers(scene), answers(with_plane)]
+    top = scenes()
+    runs = [[answers(s) for s in top]]
+    assert top[0].stats()["bvh_nodes"] > 0  # the top level
     _one_lane(monkeypatch)
-    assert scene.stats()["bvh_nodes"] > 0
-    single = [answers(scene), answers(with_plane)]
-    for p, s in zip(packets, single, strict=True):
-        for key in ("t_hit", "geometry_ids", "primitive_ids", "hit"):
-            np.testing.assert_array_equal(s["ids"][key], p["ids"][key], err_msg=key)
-        np.testing.assert_array_equal(s["occluded"], p["occluded"])
-        np.testing.assert_array_equal(s["count"], p["count"])
-    hit, t = single[0]["ids"].hit, single[0]["ids"].t_hit
-    stable, (t_ref, geom_ref, _, _) = reference.stable_rays(scene.objects, o, d, 1e-6)
+    runs.append([answers(s) for s in top])
+    monkeypatch.setattr(pack, "TOP_LEVEL_MIN", 10**9)  # the plain loop: no exit
+    loop = scenes()
+    runs.append([answers(s) for s in loop])
+    assert loop[0].stats()["bvh_nodes"] == 0
+    for run in runs[1:]:
+        for mine, theirs in zip(run, runs[0], strict=True):
+            for key in theirs:
+                np.testing.assert_array_equal(mine[key], theirs[key], err_msg=key)
+    hit, t = runs[1][0]["hit"], runs[1][0]["t_hit"]
+    stable, (t_ref, geom_ref, _, _) = reference.stable_rays(top[0].objects, o, d, 1e-6)
     assert 500 < hit.sum() < 4000
     np.testing.assert_array_equal(hit[stable], (geom_ref >= 0)[stable])
     np.testing.assert_allclose(t[stable & hit], t_ref[stable & hit], rtol=1e-5)
     # the plane catches rays that miss every sphere's box and go down
-    plane_hits = single[1]["ids"].geometry_ids == 300
+    plane_hits = runs[1][1]["geometry_ids"] == 300
     assert plane_hits.sum() > 500 and not hit[plane_hits].all()
