@@ -240,11 +240,12 @@ typedef struct {
     realv o_len, d_len, dd;
 } pyrt_bound_ray;
 
-PYRT_FN pyrt_bound_ray pyrt_bound_prep(pyrt_ray r, int n_obj)
+PYRT_FN pyrt_bound_ray pyrt_bound_prep(pyrt_ray r, int n_obj, __global const wide *obj_r)
 {
     pyrt_bound_ray b;
     b.o_len = b.d_len = b.dd = (realv)R(0.0);
-    if (n_obj == 1) /* never culled (pack.py) */
+    /* a lone object is never culled (pack.py), but for a mesh (pyrt_misses_everything) */
+    if (n_obj == 1 && obj_r[PYRT_BOUND + 3] < 0)
         return b;
     b.dd = v3_dot(r.d, r.d);
     b.d_len = pyrt_sqrt(b.dd);
@@ -593,7 +594,7 @@ PYRT_FN void pyrt_find_closest(pyrt_best *best, pyrt_ray r, wvec3 ow, wvec3 dw, 
     best->bary = v2((realv)R(0.0), (realv)R(0.0));
     best->p = v3_zero();
     maskv valid = pyrt_ray_valid(r);
-    pyrt_bound_ray bound = pyrt_bound_prep(r, n_obj);
+    pyrt_bound_ray bound = pyrt_bound_prep(r, n_obj, obj_r);
     PYRT_FOR_OBJECTS(k, r, valid, best->t, false, {
         if (k != skip)
             pyrt_closest_object(best, k, r, ow, dw, real_ray, valid, bound, obj_i, obj_r, tri_r,
@@ -602,28 +603,32 @@ PYRT_FN void pyrt_find_closest(pyrt_best *best, pyrt_ray r, wvec3 ow, wvec3 dw, 
 }
 
 /* ---- the early exit -----------------------------------------------------------------------
- * Whether no lane of a work-item's rays r meets the root box that holds everything they could
- * meet within (t_min, t_max): that of the scene's only object, an untransformed mesh, or that
- * of the top-level BVH when no unbounded object lies outside it. The answers are then misses,
- * stored straight away instead of after the walk's set-up (validity, the widened ray, the
- * object loop, the slab inverse and the shear, the best-hit record: ~300 instructions a single
- * ray, ~760 a packet, where the whole walk is one box test). 73 % of the benchmark's random
- * rays and 70 % of its camera packets miss the icospheres' boxes: 2^18 random rays,
- * alternating processes, 10.6-10.8 -> 12.1-12.7 Mrays/s at icosphere(6); 1024x1024 camera
- * rays 13.6-14.1 -> 13.4-13.7 ms (sub 6) and 28.9-29.3 -> 28.8-29.1 (sub 8), a cast whose rays
- * all miss 2.7-2.9 -> 1.2-1.4 ms. It is the walk's own first test on the same values
- * (pyrt_box_hit with T_HI = t_max, PYRT_BVH_WALK), so it decides as the walk would; an
- * invalid ray (which the walk skips) can only keep the exit from being taken. */
+ * Whether no lane of a work-item's valid rays r can meet anything within (t_min, t_max): the
+ * scene's only object, a mesh, whose world bounding sphere (pyrt_may_hit_bound) or, where
+ * untransformed, root box the rays miss; or a top-level BVH's root box, when no unbounded
+ * object lies outside it. The answers are then misses, stored straight away instead of after
+ * the walk's set-up (the widened ray, the object loop, the slab inverse and the shear, the
+ * best-hit record: ~300 instructions a single ray, ~760 a packet, where the whole walk is one
+ * box test). Of the benchmark's 1024x1024 camera rays at the icospheres, 70 % of the packets
+ * miss the sphere and 25 % the box; of its random rays 73 % miss the box. These are the tests
+ * the walk itself starts with, on the same values (the loop's bounding test with the window's
+ * end as its limit, PYRT_BVH_WALK's root box with T_HI = t_max): they decide as the walk
+ * would, and skip nothing it would visit. */
 PYRT_FN bool pyrt_misses_everything(pyrt_ray r, const int n_obj, __global const int *obj_i,
-                                    __global const real *bvh, __global const int *top)
+                                    __global const wide *obj_r, __global const real *bvh,
+                                    __global const int *top)
 {
     int root = -1;
     if (top[0] >= 0) { /* a top-level BVH, and no unbounded objects outside it */
-        if (top[1] == 0)
-            root = top[0];
-    } else if (PYRT_HAS(PYRT_MESH) && n_obj == 1 && obj_i[0] == PYRT_MESH &&
-               (obj_i[1] & PYRT_FLAG_TRANSFORM) == 0) {
-        root = obj_i[3];
+        if (top[1] != 0)
+            return false;
+        root = top[0];
+    } else if (PYRT_HAS(PYRT_MESH) && n_obj == 1 && obj_i[0] == PYRT_MESH) {
+        maskv valid = pyrt_ray_valid(r);
+        if (!pyrt_may_hit_bound(obj_r, r, pyrt_bound_prep(r, n_obj, obj_r), r.t_max, valid))
+            return true;
+        if ((obj_i[1] & PYRT_FLAG_TRANSFORM) == 0)
+            root = obj_i[3];
     }
     if (root < 0)
         return false;
@@ -740,7 +745,7 @@ __kernel void scene_closest_hit(PYRT_SCENE_ARGS, __global real *t_out, __global 
 {
     size_t w = get_global_id(0);
     pyrt_ray r = PYRT_LOAD_RAYS(w);
-    if (pyrt_misses_everything(r, n_obj, obj_i, bvh, top)) {
+    if (pyrt_misses_everything(r, n_obj, obj_i, obj_r, bvh, top)) {
         pyrt_store_misses(w, tile_w, n_rays, t_out, geom_out, prim_out, hit_out, uv_out,
                           normal_out, front_out);
         return;
@@ -824,7 +829,7 @@ PYRT_FN idxv pyrt_tally(pyrt_ray r, __global const int *obj_i, __global const wi
     /* an empty window counts nothing: such lanes drop out of the early exit (the renderer's
      * shadow rays for lights behind the surface) */
     maskv valid = pyrt_ray_valid(r) && r.t_max > r.t_min;
-    pyrt_bound_ray bound = pyrt_bound_prep(r, n_obj);
+    pyrt_bound_ray bound = pyrt_bound_prep(r, n_obj, obj_r);
     PYRT_FOR_OBJECTS(k, r, stop ? valid && count == 0 : valid, r.t_max,
                      stop && !pyrt_any(valid && count == 0), {
         if (k != skip && (casts == 0 || casts[k]))
@@ -840,7 +845,7 @@ __kernel void scene_any_hit(PYRT_SCENE_ARGS, __global uchar *occluded_out)
 {
     size_t w = get_global_id(0);
     pyrt_ray r = PYRT_LOAD_RAYS(w);
-    idxv count = pyrt_misses_everything(r, n_obj, obj_i, bvh, top)
+    idxv count = pyrt_misses_everything(r, n_obj, obj_i, obj_r, bvh, top)
                      ? (idxv)0 : pyrt_tally(r, obj_i, obj_r, n_obj, tri_r, bvh, top, true, 0, -1);
     PYRT_STORE_LANES(w, { occluded_out[i] = PYRT_AT(count) > 0 ? 1 : 0; },
                      { pyrt_store_uchar_rows(count > 0 ? (idxv)1 : (idxv)0, occluded_out + i0,
@@ -852,7 +857,7 @@ __kernel void scene_count(PYRT_SCENE_ARGS, __global int *count_out)
 {
     size_t w = get_global_id(0);
     pyrt_ray r = PYRT_LOAD_RAYS(w);
-    idxv count = pyrt_misses_everything(r, n_obj, obj_i, bvh, top)
+    idxv count = pyrt_misses_everything(r, n_obj, obj_i, obj_r, bvh, top)
                      ? (idxv)0 : pyrt_tally(r, obj_i, obj_r, n_obj, tri_r, bvh, top, false, 0, -1);
     PYRT_STORE_LANES(w, { count_out[i] = (int)PYRT_AT(count); },
                      { pyrt_store_int_rows(count, count_out + i0, pyrt_row); })

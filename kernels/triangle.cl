@@ -88,11 +88,18 @@ PYRT_FN realv triangle_solve(pyrt_shear sh, realv ax, realv ay, realv az, realv 
     /* the paper's double-precision fallback where an edge function of a lane that may be
      * inside is 0: the products are exact in double, so it stays 0 only where it truly is
      * (taken always, it cost 11 % of a 1.3M-triangle mesh's closest hits). A lane outside
-     * already has an edge function of each strict sign, which rounding never flips. */
-    if (pyrt_any(inside && (u == R(0.0) || v == R(0.0) || w == R(0.0)))) {
-        u = pyrt_narrow(pyrt_widen(cx) * pyrt_widen(by) - pyrt_widen(cy) * pyrt_widen(bx));
-        v = pyrt_narrow(pyrt_widen(ax) * pyrt_widen(cy) - pyrt_widen(ay) * pyrt_widen(cx));
-        w = pyrt_narrow(pyrt_widen(bx) * pyrt_widen(ay) - pyrt_widen(by) * pyrt_widen(ax));
+     * already has an edge function of each strict sign, which rounding never flips. Only
+     * those lanes take the new values: a ray's answer must not depend on the rays beside it
+     * in its packet (the one-lane build's u differed by an ulp where a neighbour's ray
+     * passed through a vertex). */
+    maskv redo = inside && (u == R(0.0) || v == R(0.0) || w == R(0.0));
+    if (pyrt_any(redo)) {
+        realv u2 = pyrt_narrow(pyrt_widen(cx) * pyrt_widen(by) - pyrt_widen(cy) * pyrt_widen(bx));
+        realv v2 = pyrt_narrow(pyrt_widen(ax) * pyrt_widen(cy) - pyrt_widen(ay) * pyrt_widen(cx));
+        realv w2 = pyrt_narrow(pyrt_widen(bx) * pyrt_widen(ay) - pyrt_widen(by) * pyrt_widen(ax));
+        u = redo ? u2 : u;
+        v = redo ? v2 : v;
+        w = redo ? w2 : w;
         inside = PYRT_EDGES_INSIDE(u, v, w);
     }
 #endif

@@ -311,7 +311,9 @@ def pack(objects: tuple[Geometry, ...], dtype, record_dtype,
         obj_i[k] = [type_id, flags, 0, 0]
         obj_r[k, 12:15] = ref
         obj_r[k, PRM:PRM + len(prm)] = prm
-    if m == 1:  # one object: its bounding sphere would only add a test to every packet
+    if m == 1 and obj_i[0, 0] != TYPE_IDS["mesh"]:
+        # one analytic object: its bounding sphere would only add a test to every packet (a
+        # lone mesh keeps it: the kernels' early exit, scene.cl pyrt_misses_everything)
         obj_r[0, BOUND + 3] = -1.0
     top, top_box, top_node = _top_level(obj_r[:m], n_node, dtype)
     if top_node is not None:

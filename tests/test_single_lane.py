@@ -8,6 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 import pyrt
 import pyrt.renderer as pr
@@ -121,21 +122,24 @@ def _lone_mesh_rays(vertices: np.ndarray, rng) -> tuple[np.ndarray, np.ndarray]:
             np.concatenate([d, touching_d, invalid_d]))
 
 
-def test_a_lone_meshs_early_exit(dtype, rng, monkeypatch):
-    """Work-items whose rays all miss a lone untransformed mesh's root box store misses before
-    the walk's set-up: every query must answer as for the same mesh beside a far, never-met
-    sphere (two objects: no exit), in the packet and the one-lane build, and as the float64
-    reference does."""
+@pytest.mark.parametrize("placed", [False, True], ids=["as is", "transformed"])
+def test_a_lone_meshs_early_exit(dtype, rng, monkeypatch, placed):
+    """Work-items whose rays all miss a lone mesh's bounding sphere, or an untransformed one's
+    root box, store misses before the walk's set-up: every query must answer as for the same
+    mesh beside a far, never-met sphere (two objects: no exit), in the packet and the one-lane
+    build, and as the float64 reference does."""
     import trimesh
 
     m = trimesh.creation.icosphere(subdivisions=2)
     vertices = np.asarray(m.vertices) * [1.5, 1.0, 0.7] + [0.3, -0.2, 0.5]
+    xf = povray_rotate([20, 35, -10]) @ scale([1.2, 0.8, 1.0]) if placed else None
     scene = pyrt.Scene()
-    scene.add_mesh(vertices, np.asarray(m.faces))
+    scene.add_mesh(vertices, np.asarray(m.faces), transform=xf)
     no_exit = pyrt.Scene()
-    no_exit.add_mesh(vertices, np.asarray(m.faces))
+    no_exit.add_mesh(vertices, np.asarray(m.faces), transform=xf)
     no_exit.add_sphere([1e4, 1e4, 1e4], 1e-3)
-    o, d = _lone_mesh_rays(vertices, rng)
+    world = vertices if xf is None else vertices @ xf[:3, :3].T + xf[:3, 3]
+    o, d = _lone_mesh_rays(world, rng)
     far = np.full(len(o), 20.0)  # windows that start after the mesh
     first = scene.cast_rays(origins=o, directions=d, dtype=dtype, surface=False)
     just = np.where(first.hit, first.t_hit * 1.0001, 1.0)  # windows ending just past the hit
@@ -224,3 +228,30 @@ def test_the_early_exit_over_a_top_level_bvh(dtype, rng, monkeypatch):
     # the plane catches rays that miss every sphere's box and go down
     plane_hits = runs[1][1]["geometry_ids"] == 300
     assert plane_hits.sum() > 500 and not hit[plane_hits].all()
+
+
+def test_a_rays_answer_does_not_depend_on_its_packet(rng):
+    """The float32 face test redoes its edge functions in double where one rounds to 0 (a ray
+    through a vertex or an edge): only in the lanes that need it, so that a ray's t and uv are
+    the same beside such a ray as without it (they differed by an ulp before, and so from the
+    one-lane build's)."""
+    import trimesh
+
+    m = trimesh.creation.icosphere(subdivisions=2)
+    scene = pyrt.Scene()
+    scene.add_mesh(np.asarray(m.vertices) * [1.3, 0.9, 1.1] + [0.1, 0.2, 0.3], np.asarray(m.faces))
+    v = scene.objects[0].params["vertices"]
+    front = v[v[:, 2] < -0.2]  # vertices that rays along +z meet first
+    # packets of 16 rays along +z: lane 0 exactly through a vertex (an edge function 0), the
+    # others a little beside it, meeting the faces around it
+    offsets = np.concatenate([[[0, 0]], rng.uniform(-0.05, 0.05, (15, 2))])
+    o = np.repeat(front, 16, axis=0)
+    o[:, :2] += np.tile(offsets, (len(front), 1))
+    o[:, 2] = -3.0
+    d = np.broadcast_to([0.0, 0.0, 1.0], o.shape)
+    beside = np.arange(len(o)) % 16 != 0
+    together = scene.cast_rays(origins=o, directions=d)
+    apart = scene.cast_rays(origins=o[beside], directions=d[beside])
+    assert together.hit[beside].all()
+    for key in ("t_hit", "primitive_ids", "primitive_uvs"):
+        np.testing.assert_array_equal(together[key][beside], apart[key], err_msg=key)
