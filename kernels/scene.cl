@@ -238,26 +238,34 @@ PYRT_FN __global const wide *pyrt_record(__global const wide *obj_r, int k)
  * pyrt_bound_ray, once per ray; no library call here (PoCL would spill around it). */
 typedef struct {
     realv o_len, d_len, dd;
+    bool on; /* false: nothing is culled */
 } pyrt_bound_ray;
 
-PYRT_FN pyrt_bound_ray pyrt_bound_prep(pyrt_ray r, int n_obj, __global const wide *obj_r)
+PYRT_FN pyrt_bound_ray pyrt_bound_prep_on(pyrt_ray r)
 {
     pyrt_bound_ray b;
-    b.o_len = b.d_len = b.dd = (realv)R(0.0);
-    /* a lone object is never culled (pack.py), but for a mesh (pyrt_misses_everything) */
-    if (n_obj == 1 && obj_r[PYRT_BOUND + 3] < 0)
-        return b;
     b.dd = v3_dot(r.d, r.d);
     b.d_len = pyrt_sqrt(b.dd);
     b.o_len = v3_length(r.o);
+    b.on = true;
     return b;
+}
+
+PYRT_FN pyrt_bound_ray pyrt_bound_prep(pyrt_ray r, int n_obj)
+{
+    pyrt_bound_ray b;
+    b.o_len = b.d_len = b.dd = (realv)R(0.0);
+    b.on = false;
+    /* a lone object is never culled in the loop: an analytic one has no bounding sphere
+     * (pack.py), and a mesh's was tested by pyrt_misses_everything already */
+    return n_obj == 1 ? b : pyrt_bound_prep_on(r);
 }
 
 PYRT_FN bool pyrt_may_hit_bound(__global const wide *rec, pyrt_ray r, pyrt_bound_ray b,
                                 realv t_limit, maskv active)
 {
     real rho = (real)rec[PYRT_BOUND + 3];
-    if (rho < R(0.0))
+    if (rho < R(0.0) || !b.on)
         return true;
     vec3 oc = v3_sub(v3_rec(rec + PYRT_BOUND), r.o);
     /* rec[PYRT_BOUND − 1] is rho + |c|; |c − o| ≤ |c| + |o| bounds the margin without a
@@ -594,7 +602,7 @@ PYRT_FN void pyrt_find_closest(pyrt_best *best, pyrt_ray r, wvec3 ow, wvec3 dw, 
     best->bary = v2((realv)R(0.0), (realv)R(0.0));
     best->p = v3_zero();
     maskv valid = pyrt_ray_valid(r);
-    pyrt_bound_ray bound = pyrt_bound_prep(r, n_obj, obj_r);
+    pyrt_bound_ray bound = pyrt_bound_prep(r, n_obj);
     PYRT_FOR_OBJECTS(k, r, valid, best->t, false, {
         if (k != skip)
             pyrt_closest_object(best, k, r, ow, dw, real_ray, valid, bound, obj_i, obj_r, tri_r,
@@ -604,16 +612,16 @@ PYRT_FN void pyrt_find_closest(pyrt_best *best, pyrt_ray r, wvec3 ow, wvec3 dw, 
 
 /* ---- the early exit -----------------------------------------------------------------------
  * Whether no lane of a work-item's valid rays r can meet anything within (t_min, t_max): the
- * scene's only object, a mesh, whose world bounding sphere (pyrt_may_hit_bound) or, where
- * untransformed, root box the rays miss; or a top-level BVH's root box, when no unbounded
- * object lies outside it. The answers are then misses, stored straight away instead of after
- * the walk's set-up (the widened ray, the object loop, the slab inverse and the shear, the
- * best-hit record: ~300 instructions a single ray, ~760 a packet, where the whole walk is one
- * box test). Of the benchmark's 1024x1024 camera rays at the icospheres, 70 % of the packets
- * miss the sphere and 25 % the box; of its random rays 73 % miss the box. These are the tests
- * the walk itself starts with, on the same values (the loop's bounding test with the window's
- * end as its limit, PYRT_BVH_WALK's root box with T_HI = t_max): they decide as the walk
- * would, and skip nothing it would visit. */
+ * scene's only object, a mesh of LONE_MESH_EXIT_FACES faces or more (pack.py), whose world
+ * bounding sphere (pyrt_may_hit_bound) or, where untransformed, root box the rays miss; or a
+ * top-level BVH's root box, when no unbounded object lies outside it. The answers are then
+ * misses, stored straight away instead of after the walk's set-up (the widened ray, the object
+ * loop, the slab inverse and the shear, the best-hit record: ~300 instructions a single ray,
+ * ~760 a packet, where the whole walk is one box test). Of the benchmark's 1024x1024 camera
+ * rays at the icospheres, 70 % of the packets miss the sphere and 25 % the box; of its random
+ * rays 73 % miss the box. These are the tests the walk itself starts with, on the same values
+ * (the loop's bounding test with the window's end as its limit, PYRT_BVH_WALK's root box with
+ * T_HI = t_max): they decide as the walk would, and skip nothing it would visit. */
 PYRT_FN bool pyrt_misses_everything(pyrt_ray r, const int n_obj, __global const int *obj_i,
                                     __global const wide *obj_r, __global const real *bvh,
                                     __global const int *top)
@@ -623,9 +631,9 @@ PYRT_FN bool pyrt_misses_everything(pyrt_ray r, const int n_obj, __global const 
         if (top[1] != 0)
             return false;
         root = top[0];
-    } else if (PYRT_HAS(PYRT_MESH) && n_obj == 1 && obj_i[0] == PYRT_MESH) {
-        maskv valid = pyrt_ray_valid(r);
-        if (!pyrt_may_hit_bound(obj_r, r, pyrt_bound_prep(r, n_obj, obj_r), r.t_max, valid))
+    } else if (PYRT_HAS(PYRT_MESH) && n_obj == 1 && obj_i[0] == PYRT_MESH &&
+               obj_r[PYRT_BOUND + 3] >= 0) { /* a mesh big enough to gain (pack.py) */
+        if (!pyrt_may_hit_bound(obj_r, r, pyrt_bound_prep_on(r), r.t_max, pyrt_ray_valid(r)))
             return true;
         if ((obj_i[1] & PYRT_FLAG_TRANSFORM) == 0)
             root = obj_i[3];
@@ -829,7 +837,7 @@ PYRT_FN idxv pyrt_tally(pyrt_ray r, __global const int *obj_i, __global const wi
     /* an empty window counts nothing: such lanes drop out of the early exit (the renderer's
      * shadow rays for lights behind the surface) */
     maskv valid = pyrt_ray_valid(r) && r.t_max > r.t_min;
-    pyrt_bound_ray bound = pyrt_bound_prep(r, n_obj, obj_r);
+    pyrt_bound_ray bound = pyrt_bound_prep(r, n_obj);
     PYRT_FOR_OBJECTS(k, r, stop ? valid && count == 0 : valid, r.t_max,
                      stop && !pyrt_any(valid && count == 0), {
         if (k != skip && (casts == 0 || casts[k]))

@@ -18,6 +18,11 @@ from .geometry import Geometry
 TYPE_IDS = {"sphere": 0, "plane": 1, "box": 2, "cylinder": 3, "cone": 4, "disc": 5, "mesh": 6,
             "torus": 7, "infinite_cylinder": 8, "infinite_cone": 9}
 FLAG_TRANSFORM, FLAG_OPEN = 1, 2
+# A scene's only object, a mesh of this many faces or more, keeps its bounding sphere, and the
+# kernels store the misses of packets that miss it (or the mesh's box) before the walk's
+# set-up. Measured: camera rays at icosphere(6) 13.9-16.5 -> 11.8-12.4 ms; with the test for
+# a lone triangle too, its float64 rays ran 20-25 % slower.
+LONE_MESH_EXIT_FACES = 64
 OBJ_REALS, PRM, BOUND = 28, 15, 24
 # a top-level BVH over the objects from this many bounded ones on (below, the kernels loop
 # over the objects, each culled by its bounding sphere: measured faster here for random rays
@@ -311,9 +316,10 @@ def pack(objects: tuple[Geometry, ...], dtype, record_dtype,
         obj_i[k] = [type_id, flags, 0, 0]
         obj_r[k, 12:15] = ref
         obj_r[k, PRM:PRM + len(prm)] = prm
-    if m == 1 and obj_i[0, 0] != TYPE_IDS["mesh"]:
-        # one analytic object: its bounding sphere would only add a test to every packet (a
-        # lone mesh keeps it: the kernels' early exit, scene.cl pyrt_misses_everything)
+    if m == 1 and not (obj_i[0, 0] == TYPE_IDS["mesh"] and n_tri >= LONE_MESH_EXIT_FACES):
+        # one object: its bounding sphere would only add a test to every packet, but for a
+        # large mesh, whose rays that miss it skip the walk's set-up (scene.cl,
+        # pyrt_misses_everything)
         obj_r[0, BOUND + 3] = -1.0
     top, top_box, top_node = _top_level(obj_r[:m], n_node, dtype)
     if top_node is not None:
