@@ -645,6 +645,44 @@ PYRT_FN bool pyrt_misses_everything(pyrt_ray r, const int n_obj, __global const 
     return !pyrt_any(pyrt_box_hit(pyrt_node(bvh, root), r.o, inv, r.t_min, r.t_max, &entry));
 }
 
+/* scene_closest_hit's per-ray outputs of work-item w: t, geometry and primitive ids, hit. */
+PYRT_FN void pyrt_store_ids(size_t w, const uint tile_w, const ulong n_rays, realv t_hit,
+                            idxv geom, idxv prim, idxv hit01, __global real *t_out,
+                            __global int *geom_out, __global int *prim_out,
+                            __global uchar *hit_out)
+{
+    PYRT_STORE_LANES(w, {
+        t_out[i] = PYRT_AT(t_hit);
+        geom_out[i] = (int)PYRT_AT(geom);
+        prim_out[i] = (int)PYRT_AT(prim);
+        hit_out[i] = (uchar)PYRT_AT(hit01);
+    }, {
+        pyrt_store_rows(t_hit, t_out + i0, pyrt_row);
+        pyrt_store_int_rows(geom, geom_out + i0, pyrt_row);
+        pyrt_store_int_rows(prim, prim_out + i0, pyrt_row);
+        pyrt_store_uchar_rows(hit01, hit_out + i0, pyrt_row);
+    })
+}
+
+/* ... and its surface outputs: uv, normal, front. */
+PYRT_FN void pyrt_store_surface(size_t w, const uint tile_w, const ulong n_rays, realv u, realv v,
+                                vec3 n, idxv front, __global real *uv_out,
+                                __global real *normal_out, __global uchar *front_out)
+{
+    PYRT_STORE_LANES(w, {
+        uv_out[2 * i] = PYRT_AT(u);
+        uv_out[2 * i + 1] = PYRT_AT(v);
+        normal_out[3 * i] = PYRT_AT(n.x);
+        normal_out[3 * i + 1] = PYRT_AT(n.y);
+        normal_out[3 * i + 2] = PYRT_AT(n.z);
+        front_out[i] = (uchar)PYRT_AT(front);
+    }, {
+        pyrt_store2_rows(u, v, uv_out + 2 * i0, pyrt_row);
+        pyrt_store3_rows(n, normal_out + 3 * i0, pyrt_row);
+        pyrt_store_uchar_rows(front, front_out + i0, pyrt_row);
+    })
+}
+
 /* The closest hit of work-item w's lanes and its outputs (scene_closest_hit). */
 /* Outputs: t (n) real, INFINITY on a miss; geom (n) int, −1; prim (n) int, −1; hit (n) uchar;
  * uv (n, 2) real;
@@ -674,17 +712,8 @@ PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, bool real_ra
     idxv geom = hit ? best.k : (idxv)(-1);
     prim = hit ? prim : (idxv)(-1);
     idxv hit01 = hit ? (idxv)1 : (idxv)0;
-    PYRT_STORE_LANES(w, {
-        t_out[i] = PYRT_AT(t_hit);
-        geom_out[i] = (int)PYRT_AT(geom);
-        prim_out[i] = (int)PYRT_AT(prim);
-        hit_out[i] = (uchar)PYRT_AT(hit01);
-    }, {
-        pyrt_store_rows(t_hit, t_out + i0, pyrt_row);
-        pyrt_store_int_rows(geom, geom_out + i0, pyrt_row);
-        pyrt_store_int_rows(prim, prim_out + i0, pyrt_row);
-        pyrt_store_uchar_rows(hit01, hit_out + i0, pyrt_row);
-    })
+    pyrt_store_ids(w, tile_w, n_rays, t_hit, geom, prim, hit01, t_out, geom_out, prim_out,
+                   hit_out);
 #if PYRT_WITH_SURFACE
     vec2 uv;
     vec3 n = pyrt_surface(ow, dw, best.p, k_safe, hit ? best.type : (idxv)(-1), best.part, best.tl,
@@ -693,18 +722,7 @@ PYRT_FN void pyrt_closest(size_t w, pyrt_ray r, wvec3 ow, wvec3 dw, bool real_ra
     realv u = hit ? uv.u : zero, v = hit ? uv.v : zero;
     n = v3_select(hit, n, v3_zero());
     idxv front = v3_dot(r.d, n) < R(0.0) ? (idxv)1 : (idxv)0;
-    PYRT_STORE_LANES(w, {
-        uv_out[2 * i] = PYRT_AT(u);
-        uv_out[2 * i + 1] = PYRT_AT(v);
-        normal_out[3 * i] = PYRT_AT(n.x);
-        normal_out[3 * i + 1] = PYRT_AT(n.y);
-        normal_out[3 * i + 2] = PYRT_AT(n.z);
-        front_out[i] = (uchar)PYRT_AT(front);
-    }, {
-        pyrt_store2_rows(u, v, uv_out + 2 * i0, pyrt_row);
-        pyrt_store3_rows(n, normal_out + 3 * i0, pyrt_row);
-        pyrt_store_uchar_rows(front, front_out + i0, pyrt_row);
-    })
+    pyrt_store_surface(w, tile_w, n_rays, u, v, n, front, uv_out, normal_out, front_out);
 #endif
 }
 
@@ -715,33 +733,13 @@ PYRT_FN void pyrt_store_misses(size_t w, const uint tile_w, const ulong n_rays,
                                __global real *uv_out, __global real *normal_out,
                                __global uchar *front_out)
 {
-    realv t_hit = (realv)INFINITY, zero = (realv)R(0.0);
     idxv none = (idxv)(-1), no = (idxv)0;
-    PYRT_STORE_LANES(w, {
-        t_out[i] = PYRT_AT(t_hit);
-        geom_out[i] = (int)PYRT_AT(none);
-        prim_out[i] = (int)PYRT_AT(none);
-        hit_out[i] = (uchar)PYRT_AT(no);
-    }, {
-        pyrt_store_rows(t_hit, t_out + i0, pyrt_row);
-        pyrt_store_int_rows(none, geom_out + i0, pyrt_row);
-        pyrt_store_int_rows(none, prim_out + i0, pyrt_row);
-        pyrt_store_uchar_rows(no, hit_out + i0, pyrt_row);
-    })
+    pyrt_store_ids(w, tile_w, n_rays, (realv)INFINITY, none, none, no, t_out, geom_out, prim_out,
+                   hit_out);
 #if PYRT_WITH_SURFACE
-    vec3 n = v3_zero();
-    PYRT_STORE_LANES(w, {
-        uv_out[2 * i] = PYRT_AT(zero);
-        uv_out[2 * i + 1] = PYRT_AT(zero);
-        normal_out[3 * i] = PYRT_AT(n.x);
-        normal_out[3 * i + 1] = PYRT_AT(n.y);
-        normal_out[3 * i + 2] = PYRT_AT(n.z);
-        front_out[i] = (uchar)PYRT_AT(no);
-    }, {
-        pyrt_store2_rows(zero, zero, uv_out + 2 * i0, pyrt_row);
-        pyrt_store3_rows(n, normal_out + 3 * i0, pyrt_row);
-        pyrt_store_uchar_rows(no, front_out + i0, pyrt_row);
-    })
+    realv zero = (realv)R(0.0);
+    pyrt_store_surface(w, tile_w, n_rays, zero, zero, v3_zero(), no, uv_out, normal_out,
+                       front_out);
 #endif
 }
 
