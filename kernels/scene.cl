@@ -257,7 +257,8 @@ PYRT_FN pyrt_bound_ray pyrt_bound_prep(pyrt_ray r, int n_obj)
     b.o_len = b.d_len = b.dd = (realv)R(0.0);
     b.on = false;
     /* a lone object is never culled in the loop: an analytic one has no bounding sphere
-     * (pack.py), and a mesh's was tested by pyrt_misses_everything already */
+     * (pack.py), and a mesh's was tested by pyrt_misses_everything already in the scene
+     * kernels (the renderer's, which do not call it, cull nothing there, as before) */
     return n_obj == 1 ? b : pyrt_bound_prep_on(r);
 }
 
