@@ -55,6 +55,11 @@ def _vectors(name: str, arr: np.ndarray, shape: tuple[int, ...]) -> Source:
 def _window(name: str, value, shape: tuple[int, ...], dtype) -> Source:
     arr = _numeric(name, value, dtype)
     if arr.ndim == 0 or arr.size == 1 and arr.ndim <= len(shape):
+        # one window for every ray: NaN would make them all miss without a word (a NaN in an
+        # array of windows only empties its own ray's, as NaN in a ray makes it miss)
+        if np.isnan(arr).any():
+            raise ValueError(f"{name} is NaN; expected a number (or an array of the rays' "
+                             f"shape {shape}, where a NaN makes its ray miss)")
         return Source(np.ascontiguousarray(arr.reshape(1)), 0, 0)
     try:
         full = np.broadcast_to(arr, shape)

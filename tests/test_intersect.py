@@ -406,6 +406,10 @@ def test_rays_through_shared_edges_and_vertices_never_miss(cd, dtype):
          r"origins must have shape \(\.\.\., 3\)"),
         ({"rays": np.zeros((4, 6)), "tmin": np.zeros(3)}, ValueError, "tmin must be a scalar"),
         ({"rays": np.zeros((4, 6)), "tmax": np.zeros(5)}, ValueError, "tmax must be a scalar"),
+        ({"rays": np.zeros((4, 6)), "tmin": np.nan}, ValueError, "tmin is NaN"),
+        ({"rays": np.zeros((4, 6)), "tmax": [np.nan]}, ValueError, "tmax is NaN"),
+        ({"rays": np.zeros((2, 2, 6)), "tmax": np.full((1, 1), np.nan)}, ValueError,
+         "tmax is NaN"),
         ({"rays": "rays"}, TypeError, "rays must be a numeric array"),
         ({"rays": np.zeros((4, 6), complex)}, TypeError, "rays must hold real numbers"),
         ({"rays": np.zeros((4, 6)), "dtype": np.int32}, TypeError, "dtype must be"),
@@ -418,6 +422,34 @@ def test_bad_query_arguments(kwargs, exc, match, cd):
     for query in (s.cast_rays, s.test_occlusions, s.count_intersections, s.list_intersections):
         with pytest.raises(exc, match=match):
             query(device=cd, **kwargs)
+
+
+@pytest.mark.parametrize("which", ["tmin", "tmax"])
+def test_a_nan_in_an_array_of_windows_makes_its_ray_miss(which, cd):
+    """Per-ray windows with NaN entries: those rays miss in every query (as a NaN ray does),
+    the others get the answers they get alone (a torus: up to four crossings a ray)."""
+    s = pyrt.Scene()
+    s.add_torus(1.0, 0.25)
+    rng = np.random.default_rng(7)
+    o = np.tile([0.1, 0.0, -4.0], (64, 1)) + rng.normal(scale=0.02, size=(64, 3))
+    d = np.tile([0.0, 0.0, 1.0], (64, 1)) + rng.normal(scale=0.01, size=(64, 3))
+    window = np.full(64, 0.0 if which == "tmin" else np.inf)
+    nan = rng.random(64) < 0.3
+    window[nan] = np.nan
+    kw = {which: window}
+    for dtype in (np.float32, np.float64):
+        full = s.count_intersections(origins=o, directions=d, dtype=dtype, device=cd)
+        assert full[~nan].min() >= 2  # the rays do cross the torus
+        hits = s.cast_rays(origins=o, directions=d, dtype=dtype, device=cd, **kw)
+        alone = s.cast_rays(origins=o[~nan], directions=d[~nan], dtype=dtype, device=cd)
+        assert np.all(hits.geometry_ids[nan] == -1) and np.all(np.isinf(hits.t_hit[nan]))
+        np.testing.assert_array_equal(hits.t_hit[~nan], alone.t_hit)
+        blocked = s.test_occlusions(origins=o, directions=d, dtype=dtype, device=cd, **kw)
+        np.testing.assert_array_equal(blocked, ~nan)
+        counts = s.count_intersections(origins=o, directions=d, dtype=dtype, device=cd, **kw)
+        np.testing.assert_array_equal(counts, np.where(nan, 0, full))
+        every = s.list_intersections(origins=o, directions=d, dtype=dtype, device=cd, **kw)
+        np.testing.assert_array_equal(np.diff(every.ray_splits), counts)
 
 
 @pytest.mark.parametrize(
