@@ -42,7 +42,7 @@ bench: $(STAMP_TEST)
 	$(PY) -m benchmarks.torus_accuracy
 	$(PY) -m benchmarks.render
 	$(PY) -m benchmarks.mesh
-	$(PY) -m benchmarks.objects
+	mkdir -p out && $(PY) -m benchmarks.objects --plot out/objects_scaling.svg
 	$(PY) -m benchmarks.latency
 
 venv: $(PY)
