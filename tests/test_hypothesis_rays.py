@@ -23,6 +23,26 @@ ray = st.fixed_dictionaries({
 })
 
 
+def singular_points(obj) -> list[np.ndarray]:
+    """Object-space points where the surface is not smooth and crossings are double roots:
+    a spindle torus's cusps, a pointed cone's apex."""
+    p = obj.params
+    if obj.kind == "torus" and p["minor_radius"] > p["major_radius"]:
+        y = np.sqrt(p["minor_radius"] ** 2 - p["major_radius"] ** 2)
+        return [np.array([0.0, y, 0.0]), np.array([0.0, -y, 0.0])]
+    if obj.kind == "cone":
+        return [p[end] for end in ("base", "cap") if p[f"{end}_radius"] == 0]
+    return []
+
+
+def near_a_singular_point(obj, p_world) -> bool:
+    """Whether the world point lies within 1e-4 of the object's singular points (its size is
+    about 1 in these scenes)."""
+    m = np.linalg.inv(obj.transform) if obj.transform is not None else np.eye(4)
+    p = m[:3, :3] @ p_world + m[:3, 3]
+    return any(np.linalg.norm(p - q) < 1e-4 for q in singular_points(obj))
+
+
 @pytest.mark.parametrize("transformed", [False, True], ids=["plain", "transformed"])
 @pytest.mark.parametrize("kind", KINDS)
 @settings(max_examples=40, deadline=None, derandomize=True)
@@ -46,6 +66,13 @@ def test_single_rays_agree_with_the_reference(kind, transformed, r, cd):
         return  # a crossing on the window's edge
     h = scene.cast_rays(origins=o, directions=d, tmin=r["tmin"], tmax=r["tmax"],
                         dtype=np.float64, device=cd)
+    if g_ref[0] >= 0 and near_a_singular_point(scene.objects[0], o[0] + t_ref[0] * d[0]):
+        # a crossing at a cusp or an apex is a double root: whether the kernel meets it (a
+        # ray along the pointed cone's axis leaves it through the apex) is a coin toss, and
+        # the reference's Newton polish converges only linearly there (good to ~1e-9, not
+        # 1e-12); test_torus.py checks the cusps against the closed form
+        event("singular point")
+        return
     assert h.geometry_ids[0] == g_ref[0]
     event("hit" if g_ref[0] >= 0 else "miss")
     if g_ref[0] < 0:
