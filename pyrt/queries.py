@@ -14,9 +14,9 @@ from . import buffers, coherence
 from .device import POCL_PLATFORM_NAME, ComputeDevice, get_device
 from .hits import Hits, Intersections
 from .pack import TYPE_IDS, PackedScene
-from .precision import resolve_dtype
+from .precision import kernel_precision, resolve_dtype
 from .programs import get_program
-from .rays import RayBatch, ray_batch
+from .rays import RayBatch, ray_batch, widened
 
 LOCAL_SIZE = 64
 DEFAULT_CHUNK = 1 << 22
@@ -131,11 +131,16 @@ class _Launch:
                  reorder: bool = False):
         self.dt, precision = resolve_dtype(dtype)
         self.batch: RayBatch = ray_batch(rays, origins, directions, tmin, tmax, self.dt)
+        self.out_dt = self.dt  # the results' dtype (the asked one)
         self.n = self.batch.n
         self.order = None
         if self.n == 0:
             return
         self.cd = get_device(device)
+        wider = kernel_precision(precision, scene, self.cd.has_fp64)
+        if wider != precision:  # the rays as rounded to float32, traced in float64
+            self.dt, precision = resolve_dtype(wider)
+            self.batch = widened(self.batch, self.dt)
         self.chunk = _chunk_size(self.cd, chunk_size)
         packed, self.scene_args = scene_arguments(scene, self.dt, self.cd)
         self.packed = packed
@@ -266,6 +271,13 @@ def _hits(arrays: list[np.ndarray], shape: tuple, surface: bool = True) -> Hits:
     return Hits(data, surface=surface)
 
 
+def _as_asked(arrays: list[np.ndarray], job: _Launch) -> list[np.ndarray]:
+    """Real outputs of a query traced in a wider precision, rounded to the asked dtype."""
+    if job.out_dt == job.dt:
+        return arrays
+    return [a.astype(job.out_dt) if a.dtype == job.dt else a for a in arrays]
+
+
 def cast_rays(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
               surface: bool = True) -> Hits:
     job = _Launch(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
@@ -280,7 +292,7 @@ def cast_rays(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk
                     written=None if surface else 4, block=whole)  # t, geom, prim, hit
         job.trace(launch, surface)
         job.restore(out if surface else out[:4])
-    return _hits(out, job.batch.shape, surface)
+    return _hits(_as_asked(out, job), job.batch.shape, surface)
 
 
 def test_occlusions(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size):
@@ -328,5 +340,6 @@ def list_intersections(scene, rays, origins, directions, tmin, tmax, dtype, devi
                     extra=[buffers.input_buffer(job.cd, offsets)], n_lanes=1)
     return Intersections({
         "ray_splits": splits, "ray_ids": np.repeat(np.arange(job.n, dtype=np.int64), counts),
-        "t_hit": t, "geometry_ids": geom, "primitive_ids": prim, "primitive_normals": normal,
+        "t_hit": t.astype(job.out_dt, copy=False), "geometry_ids": geom, "primitive_ids": prim,
+        "primitive_normals": normal.astype(job.out_dt, copy=False),
     })

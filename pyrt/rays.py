@@ -97,3 +97,17 @@ def ray_batch(rays, origins, directions, tmin, tmax, dtype) -> RayBatch:
     n = math.prod(shape)
     return RayBatch(shape, n, o_src, d_src, _window("tmin", tmin, shape, dtype),
                     _window("tmax", tmax, shape, dtype))
+
+
+def widened(batch: RayBatch, dtype) -> RayBatch:
+    """The same rays and windows in a wider dtype, exactly (every float32 is a float64): what a
+    float32 query runs through float64 kernels (precision.kernel_precision). Sources that
+    share one array (the two halves of (N, 6) rays) still do."""
+    done: dict[int, np.ndarray] = {}
+
+    def wide(src: Source) -> Source:
+        if id(src.rows) not in done:
+            done[id(src.rows)] = src.rows.astype(dtype)
+        return Source(done[id(src.rows)], src.stride, src.offset)
+    return RayBatch(batch.shape, batch.n, wide(batch.origins), wide(batch.directions),
+                    wide(batch.tmin), wide(batch.tmax))

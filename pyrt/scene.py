@@ -256,6 +256,17 @@ class Scene:
                 "bvh_bytes": int(packed.bvh.nbytes) if has_bvh else 0,
                 "bytes": int(packed.nbytes)}
 
+    def needs_float64(self) -> bool:
+        """Whether float32 queries of this scene run the float64 kernels (on devices with
+        fp64): it holds a torus with minor_radius ≥ 0.95 · major_radius, whose float32 quartic
+        loses crossings near the axis (pyrt.precision.needs_float64). Once per scene version."""
+        from .precision import needs_float64
+
+        key = (self._version, "needs_float64")
+        if key not in self._packed:
+            self._packed[key] = needs_float64(self._objects)
+        return self._packed[key]
+
     def _pack(self, dtype: np.dtype, record_dtype: np.dtype):
         """The device buffers for ``dtype`` kernels with ``record_dtype`` object records,
         built once per scene version (each mesh's BVH kept across versions)."""

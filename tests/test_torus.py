@@ -7,10 +7,26 @@ import pytest
 
 import pyrt
 import pyrt.math as pm
+from pyrt import precision
 from pyrt import reference as ref
 
 # (median, 99.9th percentile, max) of the relative error of t: issue 4's table
 BOUNDS = {np.float32: (1e-7, 1e-6, 1e-5), np.float64: (4e-16, 2e-15, 2e-14)}
+
+
+@pytest.fixture(params=["float32", "float32 kernels", "float64"])
+def spindle_dtype(request, cd, monkeypatch):
+    """(dtype, float32 kernels?) for spindle tori: a float32 query (traced by the float64
+    kernels on a device with fp64, precision.kernel_precision), the float32 kernels themselves
+    (what a device without fp64 runs: the promotion switched off), float64."""
+    if request.param == "float64":
+        if not cd.has_fp64:
+            pytest.skip(f"{cd.name} has no cl_khr_fp64")
+        return np.float64, False
+    kernels = request.param == "float32 kernels" or not cd.has_fp64
+    if kernels:
+        monkeypatch.setattr(precision, "FLOAT32_TORUS_RATIO", np.inf)
+    return np.float32, kernels
 
 
 def sweep_rays(rng, n, big, small):
@@ -243,9 +259,10 @@ def test_grazing_the_top_circle_reports_hits_near_the_tangent_point(offset, dtyp
         assert abs(abs(x) - 1.0) < reach + (0.01 if dtype == np.float32 else 1e-4)
 
 
-def test_spindle_torus_has_no_inner_lemon(dtype, cd):
+def test_spindle_torus_has_no_inner_lemon(spindle_dtype, cd):
     """R = 0.5, r = 0.8: along the x axis the surface (√(x²+z²) − R)² + y² = r² is met only at
     x = ±1.3; the quartic's other factor would add phantom crossings at x = ±0.3."""
+    dtype = spindle_dtype[0]
     scene = pyrt.Scene()
     scene.add_torus(0.5, 0.8)
     o, d = np.array([[-5.0, 0, 0]]), np.array([[1.0, 0, 0]])
@@ -288,34 +305,40 @@ def check_spindle_axis_rays(big, small, dtype, cd):
 
 @pytest.mark.parametrize("big, small", [(0.5, 0.8), (5e3, 8e3)],
                          ids=["R=0.5,r=0.8", "R=5e3,r=8e3"])
-def test_rays_along_and_near_a_spindle_axis_meet_the_cusps(big, small, dtype, cd):
+def test_rays_along_and_near_a_spindle_axis_meet_the_cusps(big, small, spindle_dtype, cd):
     """A spindle torus's axis meets its surface only at the two cusps y = ±√(r² − R²), where
     the apple g = 0 and the lemon h = 0 touch; a ray parallel to the axis at a distance b
     meets g at y = ±√(r² − (R − b)²) and h (not part of the surface) a little inside. That
     pair is a near-double root of the quartic: before the cusp handling (torus_cusp_pair)
     every ray within 2e-3·R of the axis missed in float32 and within 1e-6·R in float64, and
     the exact axis missed in both. Closed form: 2 crossings, the first at t = 5r − y."""
-    check_spindle_axis_rays(big, small, dtype, cd)
+    check_spindle_axis_rays(big, small, spindle_dtype[0], cd)
 
 
 def test_near_horn_spindle_axis_in_float64(cd):
     """R = 1, r = 1.001: the cusps sit at y = ±0.045, close to the centre, and float64 missed
-    the rays 3e-7..2e-6·R off the axis until its cusp band was widened to 1e-4. (In float32
-    this torus is a known limit: seen from the bounding sphere's entry its four roots along
+    the rays 3e-7..2e-6·R off the axis until its cusp band was widened to 1e-4. (The float32
+    kernels cannot do this torus: seen from the bounding sphere's entry its four roots along
     the axis cluster within 4 % of their distance, the depressed quartic's constant term
-    (2.5e-7) is below its rounding, and the quartic solve returns no usable root.)"""
+    (2.5e-7) is below its rounding, and the quartic solve returns no usable root; float32
+    queries of it run the float64 kernels where the device has fp64, checked here too.)"""
+    if not cd.has_fp64:
+        pytest.skip(f"{cd.name} has no cl_khr_fp64")
     check_spindle_axis_rays(1.0, 1.001, np.float64, cd)
+    check_spindle_axis_rays(1.0, 1.001, np.float32, cd)
 
 
-def test_oblique_rays_through_a_spindle_cusp_match_a_dense_sign_scan(dtype, cd):
+def test_oblique_rays_through_a_spindle_cusp_match_a_dense_sign_scan(spindle_dtype, cd):
     """Rays from all around aimed within 1e-9..1e-3·R of a spindle torus's cusps: every
     crossing against an independent scan, the sign changes of g along the ray on a grid of
     1e-5 steps (float64). pyrt.reference misses the cusp crossing on many of these (it reports
     the exit), so it is not the judge here. Rays with two crossings closer than the
     precision's tangency scale (3e-3 float32, 1e-4 float64) in either list are near-tangent
     and left out. Measured on 300 such rays: before torus_cusp_pair 57 of 282 (float64) and
-    120 of 275 (float32) had a wrong count; now float64 none, and float32, whose resolution
-    of the cusp (a singular point) is coarser, a known few (3 of 275; asked: at most 4 %)."""
+    120 of 275 (float32) had a wrong count; now float64 none, and the float32 kernels, whose
+    resolution of the cusp (a singular point) is coarser, a known few (3 of 275; asked: at
+    most 4 %); float32 queries, which run the float64 kernels on a device with fp64, none."""
+    dtype, float32_kernels = spindle_dtype
     big, small = 0.5, 0.8
     scene = pyrt.Scene()
     scene.add_torus(big, small)
@@ -354,7 +377,105 @@ def test_oblique_rays_through_a_spindle_cusp_match_a_dense_sign_scan(dtype, cd):
         if len(want):
             assert abs(hits.t_hit[i] - want[0]) < tol
     assert checked > 0.8 * n, checked
-    assert wrong <= (0.04 * checked if dtype == np.float32 else 0), (wrong, checked)
+    assert wrong <= (0.04 * checked if float32_kernels else 0), (wrong, checked)
+
+
+# Rays near the axis of near-horn, horn and spindle tori on which the float32 kernels fail
+# (seeded sweeps of session 20: origins inside the tube, rays through the cusps, rays along the
+# axis past a horn torus's centre): (R, r/R, transformed, origin, direction), float32 values.
+# The float32 quartic loses a pair of crossings, a single one, or the whole torus there.
+NEAR_AXIS_XF = pm.povray_scale([1.0, 2.0, 0.5]) @ pm.povray_rotate([30, 40, 10])
+NEAR_AXIS_RAYS = [
+    (0.001, 1.0, False, [5.592903562501306e-06, -0.00010921162902377546, -1.9890276234946214e-05],
+     [0.13074828684329987, -0.9221577048301697, 0.36404675245285034]),
+    (0.001, 1.5, False, [0.0005866987630724907, 0.0012590696569532156, 0.0005135821411386132],
+     [-0.7602322101593018, -0.15601366758346558, -0.630639910697937]),
+    (0.001, 3.0, True, [-0.005749986041337252, -0.10623308271169662, 0.02726501040160656],
+     [0.0052796523086726665, 0.10109224915504456, -0.02780703641474247]),
+    (1.0, 1.0, False, [-0.4605149030685425, 0.05012969672679901, -0.7984877824783325],
+     [0.5022255778312683, 0.03046087734401226, 0.8641999959945679]),
+    (1.0, 1.0, True, [-7.030497074127197, -72.31552124023438, -7.801478862762451],
+     [0.17579512298107147, 1.8078538179397583, 0.19505025446414948]),
+    (0.001, 0.99, False, [1.568129300721921e-05, 7.325811566261109e-06, 0.00019145896658301353],
+     [-0.15898431837558746, 0.6416449546813965, -0.7503437399864197]),
+    (1.0, 0.999, True, [-6.618423938751221, -72.74414825439453, -7.610518932342529],
+     [0.1654711365699768, 1.819538950920105, 0.1903587281703949]),
+    (0.001, 1.01, False, [0.00033322061062790453, 0.012614104896783829, 0.0006547566736117005],
+     [-0.00033147839712910354, -0.012415171600878239, -0.0006539891473948956]),
+    (1.0, 1.1, False, [34.35875701904297, -80.00193786621094, -15.07172679901123],
+     [-34.35804748535156, 79.5391616821289, 15.07048511505127]),
+    (1.0, 1.1, True, [-0.04507661610841751, -0.8119421601295471, -0.09073197841644287],
+     [-0.8086860775947571, -1.1503969430923462, 0.061590563505887985]),
+    (10000.0, 1.0, False, [-1386.864501953125, -400000.0, -706.1344604492188],
+     [0.0034430809319019318, 1.0, 0.0017812848091125488]),
+    (10000.0, 1.01, True, [-65631.8515625, -697189.375, -66408.0078125],
+     [65454.73828125, 695261.125, 66197.5859375]),
+    (10000.0, 0.999, True, [2533.36279296875, 4549.83056640625, 233.39869689941406],
+     [-0.6564083695411682, -1.4627044200897217, -0.09253642708063126]),
+]
+
+
+def near_axis_answers(cd, monkeypatch=None):
+    """For each NEAR_AXIS_RAYS ray: (float32 list_intersections t, cast_rays t, the
+    reference's crossings after the origin)."""
+    out = []
+    for big, ratio, xf, o, d in NEAR_AXIS_RAYS:
+        scene = pyrt.Scene()
+        scene.add_torus(big, big * ratio, transform=NEAR_AXIS_XF if xf else None)
+        o32, d32 = np.array([o], np.float32), np.array([d], np.float32)
+        lst = scene.list_intersections(origins=o32, directions=d32, device=cd)
+        hit = scene.cast_rays(origins=o32, directions=d32, device=cd)
+        want = np.sort(ref.crossings(scene.objects, o32.astype(float), d32.astype(float)).t)
+        out.append((np.sort(lst.t_hit.astype(float)), float(hit.t_hit[0]), want[want > 0]))
+    return out
+
+
+def test_float32_queries_of_near_horn_and_spindle_tori_are_right_near_the_axis(cd):
+    """A float32 query of a torus with r >= 0.95 R runs the float64 kernels on a device with
+    fp64 (precision.kernel_precision) and rounds the answers: every crossing of the hard rays
+    as the reference has them, where the float32 kernels (what a device without fp64 runs)
+    miss some on most of them."""
+    if not cd.has_fp64:
+        pytest.skip(f"{cd.name} has no cl_khr_fp64: float32 queries stay in float32")
+    for got, first, want in near_axis_answers(cd):
+        assert len(got) == len(want), (got, want)
+        np.testing.assert_allclose(got, want, rtol=1e-6)
+        assert first == pytest.approx(want[0], rel=1e-6)
+
+
+def test_the_float32_kernels_do_fail_on_the_near_axis_rays(cd, monkeypatch):
+    """What the promotion above is for: with it switched off (as on a device without fp64),
+    the float32 kernels get the crossings of at least 8 of the 13 rays wrong (measured: 13)."""
+    from pyrt import precision
+    monkeypatch.setattr(precision, "FLOAT32_TORUS_RATIO", np.inf)
+    wrong = sum(len(got) != len(want) or not np.allclose(got, want, rtol=1e-5)
+                for got, _, want in near_axis_answers(cd))
+    assert wrong >= 8, wrong
+
+
+def test_promotion_to_float64_keeps_the_asked_dtype_and_ring_tori_in_float32(cd):
+    """The promoted query's outputs are float32 and equal to the float64 query's rounded; a
+    ring torus (r < 0.95 R) is not promoted (its answers differ from float64's in the last
+    bits)."""
+    if not cd.has_fp64:
+        pytest.skip(f"{cd.name} has no cl_khr_fp64")
+    rng = np.random.default_rng(3)
+    o = rng.normal(size=(500, 3)) * 0.3 + [0, 0, -4]
+    d = rng.normal(size=(500, 3)) * 0.2 + [0, 0, 1]
+    for ratio, promoted in ((1.2, True), (0.9, False)):
+        scene = pyrt.Scene()
+        scene.add_torus(1.0, ratio)
+        h32 = scene.cast_rays(origins=o.astype(np.float32), directions=d.astype(np.float32),
+                              device=cd)
+        h64 = scene.cast_rays(origins=o.astype(np.float32), directions=d.astype(np.float32),
+                              dtype=np.float64, device=cd)
+        assert h32.t_hit.dtype == h32.primitive_normals.dtype == np.float32
+        assert h32.hit.any()
+        same = np.array_equal(h32.t_hit, h64.t_hit.astype(np.float32)) and np.array_equal(
+            h32.primitive_normals, h64.primitive_normals.astype(np.float32))
+        assert same == promoted, ratio
+        lst = scene.list_intersections(origins=o, directions=d, device=cd)
+        assert lst.t_hit.dtype == lst.primitive_normals.dtype == np.float32
 
 
 def test_errata_5_2_5_non_unit_direction_and_povray_axis(dtype, cd):
