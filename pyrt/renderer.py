@@ -33,7 +33,7 @@ from . import buffers
 from .camera import camera_frame
 from .device import DeviceLike, get_device
 from .imageio import AOV_NAMES
-from .precision import kernel_precision, resolve_dtype
+from .precision import resolve_dtype
 from .programs import get_program
 from .queries import LOCAL_SIZE, lanes, scene_arguments, tile_rows, type_mask
 from .scenefile import Finish, SceneDescription
@@ -143,10 +143,9 @@ class Renderer:
         self.dt, self.precision = resolve_dtype(dtype)
         self.device = get_device(device)
         self.scene = desc.build()
-        # a near-horn or spindle torus is traced in float64 where the device has it (as the
-        # queries do, precision.kernel_precision); the images are float32 either way
-        self.dt, self.precision = resolve_dtype(kernel_precision(
-            self.precision, self.scene, self.device.has_fp64))
+        # unlike the queries (precision.kernel_precision), a float32 render of a near-horn or
+        # spindle torus stays in float32: examples/torus.toml traced 1.9-2.1x slower in float64
+        # for 1 pixel of 786,432 with another geometry id (dtype=float64 gives that pixel)
         # per geometry id: whether shadow rays meet it (no_shadow objects do not)
         self.casts = np.array([not o.no_shadow for o in desc.objects] or [False], np.uint8)
         self.has_casters = bool(self.casts.any())
