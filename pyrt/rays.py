@@ -100,14 +100,18 @@ def ray_batch(rays, origins, directions, tmin, tmax, dtype) -> RayBatch:
 
 
 def widened(batch: RayBatch, dtype) -> RayBatch:
-    """The same rays and windows in a wider dtype, exactly (every float32 is a float64): what a
-    float32 query runs through float64 kernels (precision.kernel_precision). Sources that
-    share one array (the two halves of (N, 6) rays) still do."""
+    """The same rays in a wider dtype, exactly (every float32 is a float64), for a float32
+    query run through float64 kernels (precision.kernel_precision). Each window is narrowed by
+    one float32 step at both ends, so that every crossing found rounds to a float32 t strictly
+    inside the asked window (tmin < t < tmax, as the float32 kernels report) and none beyond
+    the float32 range (it would round to inf while counted as a hit). Sources that share one
+    array (the two halves of (N, 6) rays) still do."""
     done: dict[int, np.ndarray] = {}
 
-    def wide(src: Source) -> Source:
+    def wide(src: Source, toward=None) -> Source:
         if id(src.rows) not in done:
-            done[id(src.rows)] = src.rows.astype(dtype)
+            rows = src.rows if toward is None else np.nextafter(src.rows, src.rows.dtype.type(toward))
+            done[id(src.rows)] = rows.astype(dtype)
         return Source(done[id(src.rows)], src.stride, src.offset)
     return RayBatch(batch.shape, batch.n, wide(batch.origins), wide(batch.directions),
-                    wide(batch.tmin), wide(batch.tmax))
+                    wide(batch.tmin, np.inf), wide(batch.tmax, -np.inf))

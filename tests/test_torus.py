@@ -478,6 +478,25 @@ def test_promotion_to_float64_keeps_the_asked_dtype_and_ring_tori_in_float32(cd)
         assert lst.t_hit.dtype == lst.primitive_normals.dtype == np.float32
 
 
+def test_a_promoted_query_keeps_float32s_window_and_range(cd):
+    """Crossings beyond the float32 range (|d| = 1e-38: t = 3.7e38) are misses of a float32
+    query, promoted or not (they would round to inf while counted as hits); windows hold as
+    asked."""
+    if not cd.has_fp64:
+        pytest.skip(f"{cd.name} has no cl_khr_fp64")
+    scene = pyrt.Scene()
+    scene.add_torus(0.5, 0.8)  # spindle: promoted; crossings at x = -1.3 and 1.3
+    o = np.array([[-5.0, 0, 0]] * 3)
+    d = np.array([[1e-38, 0, 0], [1.0, 0, 0], [1.0, 0, 0]])
+    tmin = np.array([0.0, 4.0, 0.0])
+    tmax = np.array([np.inf, np.inf, 5.0])
+    hits = scene.cast_rays(origins=o, directions=d, tmin=tmin, tmax=tmax, device=cd)
+    np.testing.assert_array_equal(hits.geometry_ids, [-1, 0, 0])
+    assert hits.t_hit[1] == np.float32(6.3) and hits.t_hit[2] == np.float32(3.7)
+    counts = scene.count_intersections(origins=o, directions=d, tmin=tmin, tmax=tmax, device=cd)
+    np.testing.assert_array_equal(counts, [0, 1, 1])
+
+
 def test_errata_5_2_5_non_unit_direction_and_povray_axis(dtype, cd):
     """G = ‖D‖², not 1 (ERRATA 5.2.5): the same ray with d scaled by 3 gives t / 3. The ring
     lies in the x–z plane around y, and the normal is P − Q (Q on the ring)."""
