@@ -271,11 +271,14 @@ def _hits(arrays: list[np.ndarray], shape: tuple, surface: bool = True) -> Hits:
     return Hits(data, surface=surface)
 
 
-def _as_asked(arrays: list[np.ndarray], job: _Launch) -> list[np.ndarray]:
-    """Real outputs of a query traced in a wider precision, rounded to the asked dtype."""
+def _as_asked(arrays: list[np.ndarray], job: _Launch, surface: bool) -> list[np.ndarray]:
+    """scene_closest_hit's real outputs (t; uv and normal with the surface) of a query traced
+    in a wider precision, rounded to the asked dtype. Without the surface, uv and normal are
+    1-row stand-ins the kernel never wrote: left alone (their bytes are not numbers)."""
     if job.out_dt == job.dt:
         return arrays
-    return [a.astype(job.out_dt) if a.dtype == job.dt else a for a in arrays]
+    real = (0, 4, 5) if surface else (0,)
+    return [a.astype(job.out_dt) if i in real else a for i, a in enumerate(arrays)]
 
 
 def cast_rays(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
@@ -292,7 +295,7 @@ def cast_rays(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk
                     written=None if surface else 4, block=whole)  # t, geom, prim, hit
         job.trace(launch, surface)
         job.restore(out if surface else out[:4])
-    return _hits(_as_asked(out, job), job.batch.shape, surface)
+    return _hits(_as_asked(out, job, surface), job.batch.shape, surface)
 
 
 def test_occlusions(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size):

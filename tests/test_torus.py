@@ -476,6 +476,8 @@ def test_promotion_to_float64_keeps_the_asked_dtype_and_ring_tori_in_float32(cd)
         assert same == promoted, ratio
         lst = scene.list_intersections(origins=o, directions=d, device=cd)
         assert lst.t_hit.dtype == lst.primitive_normals.dtype == np.float32
+        bare = scene.cast_rays(origins=o, directions=d, surface=False, device=cd)
+        np.testing.assert_array_equal(bare.t_hit, h32.t_hit)  # float32 too
 
 
 def test_a_promoted_query_keeps_float32s_window_and_range(cd):
