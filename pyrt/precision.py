@@ -37,10 +37,9 @@ def needs_float64(objects) -> bool:
 
 def kernel_precision(precision: str, scene, has_fp64: bool) -> str:
     """The kernels' precision for a query (not a render) of `scene` (a pyrt.Scene) asked in
-    `precision`:
-    float64 for a float32 query of a scene that needs it (needs_float64) on a device that has
-    fp64, else `precision`. The results keep the asked dtype (the float64 answers rounded
-    once)."""
+    `precision`: float64 for a float32 query of a scene that needs it (needs_float64) on a
+    device that has fp64, else `precision`. The results keep the asked dtype (the float64
+    answers rounded once)."""
     if precision == "float32" and has_fp64 and scene.needs_float64():
         return "float64"
     return precision

@@ -106,12 +106,14 @@ def widened(batch: RayBatch, dtype) -> RayBatch:
     inside the asked window (tmin < t < tmax, as the float32 kernels report) and none beyond
     the float32 range (it would round to inf while counted as a hit). Sources that share one
     array (the two halves of (N, 6) rays) still do."""
-    done: dict[int, np.ndarray] = {}
+    done: dict[tuple, np.ndarray] = {}
 
-    def wide(src: Source, toward=None) -> Source:
-        if id(src.rows) not in done:
-            rows = src.rows if toward is None else np.nextafter(src.rows, src.rows.dtype.type(toward))
-            done[id(src.rows)] = rows.astype(dtype)
-        return Source(done[id(src.rows)], src.stride, src.offset)
+    def wide(src: Source, toward: float = 0.0) -> Source:
+        key = (id(src.rows), toward)
+        if key not in done:
+            rows = src.rows if toward == 0.0 else np.nextafter(src.rows,
+                                                               src.rows.dtype.type(toward))
+            done[key] = rows.astype(dtype)
+        return Source(done[key], src.stride, src.offset)
     return RayBatch(batch.shape, batch.n, wide(batch.origins), wide(batch.directions),
                     wide(batch.tmin, np.inf), wide(batch.tmax, -np.inf))
