@@ -129,6 +129,21 @@ def _torus(o, d, big, small):
         rho = np.sqrt(q[:, 0] ** 2 + q[:, 2] ** 2)
         g = (rho - R) ** 2 + q[:, 1] ** 2 - r * r
         h = (rho + R) ** 2 + q[:, 1] ** 2 - r * r
+        # at a spindle torus's cusp g and h vanish together: a double root of the quartic,
+        # where the steps above converge only linearly (~1e-9 short), but a simple root of g:
+        # two steps on g there, each kept where it makes |g| smaller
+        for _ in range(2):
+            s_rho = q[:, 0] * u[:, 0] + q[:, 2] * u[:, 2]
+            gp = 2 * ((rho - R) * np.where(rho > 0, s_rho / np.where(rho > 0, rho, 1), 0)
+                      + q[:, 1] * u[:, 1])
+            xn = np.where(gp != 0, x - g / np.where(gp != 0, gp, 1), x)
+            qn = oc + xn[:, None] * u
+            rn = np.sqrt(qn[:, 0] ** 2 + qn[:, 2] ** 2)
+            gn = (rn - R) ** 2 + qn[:, 1] ** 2 - r * r
+            better = np.abs(gn) < np.abs(g)
+            x, q, rho, g = (np.where(better, xn, x), np.where(better[:, None], qn, q),
+                            np.where(better, rn, rho), np.where(better, gn, g))
+        h = (rho + R) ** 2 + q[:, 1] ** 2 - r * r
         keep = real & (np.abs(g) <= np.abs(h)) & (np.abs(g) < 1e-9)
         t = np.where(keep, (t0 + x * s) / dl, np.nan)
         pw = o + t[:, None] * d

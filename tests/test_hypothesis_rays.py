@@ -24,12 +24,10 @@ ray = st.fixed_dictionaries({
 
 
 def singular_points(obj) -> list[np.ndarray]:
-    """Object-space points where the surface is not smooth and crossings are double roots:
-    a spindle torus's cusps, a pointed cone's apex."""
+    """Object-space points where the surface is not smooth and whether a ray through them
+    meets it is not well defined: a pointed cone's apex. (A spindle torus's cusps are met:
+    pyrt.reference polishes them on g, where they are simple roots.)"""
     p = obj.params
-    if obj.kind == "torus" and p["minor_radius"] > p["major_radius"]:
-        y = np.sqrt(p["minor_radius"] ** 2 - p["major_radius"] ** 2)
-        return [np.array([0.0, y, 0.0]), np.array([0.0, -y, 0.0])]
     if obj.kind == "cone":
         return [p[end] for end in ("base", "cap") if p[f"{end}_radius"] == 0]
     return []
@@ -67,10 +65,8 @@ def test_single_rays_agree_with_the_reference(kind, transformed, r, cd):
     h = scene.cast_rays(origins=o, directions=d, tmin=r["tmin"], tmax=r["tmax"],
                         dtype=np.float64, device=cd)
     if g_ref[0] >= 0 and near_a_singular_point(scene.objects[0], o[0] + t_ref[0] * d[0]):
-        # a crossing at a cusp or an apex is a double root: whether the kernel meets it (a
-        # ray along the pointed cone's axis leaves it through the apex) is a coin toss, and
-        # the reference's Newton polish converges only linearly there (good to ~1e-9, not
-        # 1e-12); test_torus.py checks the cusps against the closed form
+        # a crossing at the apex: whether a ray along the pointed cone's axis leaves it
+        # through the apex is a coin toss (a double root of the cone's quadric)
         event("singular point")
         return
     assert h.geometry_ids[0] == g_ref[0]
