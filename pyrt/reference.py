@@ -128,7 +128,6 @@ def _torus(o, d, big, small):
         q = oc + x[:, None] * u
         rho = np.sqrt(q[:, 0] ** 2 + q[:, 2] ** 2)
         g = (rho - R) ** 2 + q[:, 1] ** 2 - r * r
-        h = (rho + R) ** 2 + q[:, 1] ** 2 - r * r
         # at a spindle torus's cusp g and h vanish together: a double root of the quartic,
         # where the steps above converge only linearly (~1e-9 short), but a simple root of g:
         # two steps on g there, each kept where it makes |g| smaller

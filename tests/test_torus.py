@@ -415,7 +415,7 @@ NEAR_AXIS_RAYS = [
 ]
 
 
-def near_axis_answers(cd, monkeypatch=None):
+def near_axis_answers(cd):
     """For each NEAR_AXIS_RAYS ray: (float32 list_intersections t, cast_rays t, the
     reference's crossings after the origin)."""
     out = []
@@ -446,7 +446,6 @@ def test_float32_queries_of_near_horn_and_spindle_tori_are_right_near_the_axis(c
 def test_the_float32_kernels_do_fail_on_the_near_axis_rays(cd, monkeypatch):
     """What the promotion above is for: with it switched off (as on a device without fp64),
     the float32 kernels get the crossings of at least 8 of the 13 rays wrong (measured: 13)."""
-    from pyrt import precision
     monkeypatch.setattr(precision, "FLOAT32_TORUS_RATIO", np.inf)
     wrong = sum(len(got) != len(want) or not np.allclose(got, want, rtol=1e-5)
                 for got, _, want in near_axis_answers(cd))
