@@ -18,8 +18,9 @@
  * Record: reference point 0; parameters a.xyz, r (cylinder) or cos²θ·|a|² (cone; its
  * rounding error in slot 7, see infinite_cone_polish_dd), q.xyz.
  * Both: one part (0); uv = (turn around a, as a fraction in [0, 1), from pyrt_frame_from_axis's
- * e1 toward e2; signed distance along a from q). A ray parallel to a cylinder's axis (A = 0),
- * or along a cone's surface line, crosses nothing.
+ * e1 toward e2; signed distance along a from q). A ray parallel to a cylinder's axis (A = 0)
+ * crosses nothing; a ray parallel to a cone's surface line (A = 0) crosses it once, and one
+ * through the apex inside the cone's angle crosses there (see infinite_crossings).
  */
 #include "common/hit.h"
 #include "common/roots.h"
@@ -42,12 +43,10 @@ PYRT_FN widev infinite_polish_w(wvec3 o, wvec3 d, wvec3 a, widev k, int cone, re
             g = (widev)2.0 * w3_dot(pp, dp);
         }
         widev next = tw - f / g;
-        /* masks compare in real: a float32 build's wide lanes have another mask type; a
-         * step that fails (g = 0, non-finite) keeps the root as it is */
-        realv moved = pyrt_narrow(next);
-        widev keep = pyrt_widen(pyrt_isfinite(moved) && pyrt_narrow(g) != R(0.0)
-                                    ? (realv)R(0.0) : (realv)R(1.0));
-        tw = next + keep * (tw - next); /* keep = 1: stay (no mask across lane types) */
+        /* a step that fails (g = 0 at a double root such as the apex, non-finite) keeps the
+         * root as it is; compared in wide, whose masks select wide lanes (next − next is 0
+         * exactly where next is finite) */
+        tw = next - next == (widev)0.0 && g != (widev)0.0 ? next : tw;
     }
     return tw;
 }
@@ -125,23 +124,51 @@ PYRT_FN void infinite_crossings(pyrt_local_ray lr, __global const wide *prm, int
     /* roots.h's cancellation-free form, in wide; selections go through 0/1 factors in real,
      * since a float32 build's wide lanes have another mask type */
     widev disc = qh * qh - qa * qc;
-    realv positive = pyrt_narrow(disc) > R(0.0) ? (realv)R(1.0) : (realv)R(0.0);
-    widev root = pyrt_sqrt_w(disc * pyrt_widen(positive));
+    /* A cone's direction inside its angle (qa > 0) meets the double cone once on each nappe:
+     * h² − a·c ≥ 0 exactly (reverse Cauchy-Schwarz for the quadric's Lorentzian form), 0 for a
+     * line through the apex. Near it (disc < 1e-2·h²) rounding makes the pair complex or moves
+     * it by √eps, the residual test cannot accept it and the nappe test cannot tell the
+     * nappes apart: those lanes take the axis side's root alone, from a discriminant without
+     * that rounding. */
+    maskv apex_pair = PYRT_MASK(cone) && pyrt_narrow(qa) > R(0.0) &&
+                      pyrt_narrow(disc) < R(1e-2) * pyrt_narrow(qh * qh);
+    maskv positive = pyrt_narrow(disc) > R(0.0);
+    widev root = pyrt_sqrt_w(disc * pyrt_widen(positive ? (realv)R(1.0) : (realv)R(0.0)));
     widev sign = pyrt_widen(pyrt_copysign((realv)R(1.0), pyrt_narrow(qh)));
     widev q = -(qh + sign * root);
+    /* qa = 0 (a cone's direction along a generator: exact for 45° and other simple angles)
+     * leaves one root, qc/q; q/qa is then infinite and polishes to NaN */
     realv r1 = pyrt_narrow(q / qa), r2 = pyrt_narrow(qc / q);
-    maskv ok = pyrt_narrow(disc) > R(0.0) && pyrt_narrow(qa) != R(0.0) && pyrt_narrow(q) != R(0.0);
-    realv t1 = ok ? pyrt_min(r1, r2) : (realv)NAN, t2 = ok ? pyrt_max(r1, r2) : (realv)NAN;
-    t1 = infinite_polish(o, d, a, k, cone, t1);
-    t2 = infinite_polish(o, d, a, k, cone, t2);
+    maskv ok = (positive || apex_pair) && pyrt_narrow(q) != R(0.0);
+    realv lo = ok ? pyrt_min(r1, r2) : (realv)NAN, hi = ok ? pyrt_max(r1, r2) : (realv)NAN;
+    realv t1 = infinite_polish(o, d, a, k, cone, lo);
+    realv t2 = infinite_polish(o, d, a, k, cone, hi);
+    if (cone && pyrt_any(apex_pair)) {
+        /* h² − a·c again, as Lagrange's identity for the form M = a·aᵀ − s·I writes it,
+         * −(o × d)ᵀ·adj(M)·(o × d) = s·(|a|² − s)·‖o × d‖² − s·((o × d)·a)²: o × d is small for
+         * a line near the apex, so its rounding is eps times that, not eps·h² (which left the
+         * pair √eps apart) */
+        wvec3 x = w3_cross(o, d);
+        widev xa = w3_dot(x, a);
+        widev disc_l = s * (w3_dot(a, a) - s) * w3_dot(x, x) - s * xa * xa;
+        widev root_l = pyrt_sqrt_w(disc_l * pyrt_widen(pyrt_narrow(disc_l) > R(0.0)
+                                                           ? (realv)R(1.0) : (realv)R(0.0)));
+        widev ql = -(qh + sign * root_l);
+        realv ra = pyrt_narrow(ql / qa), rb = pyrt_narrow(qc / ql);
+        /* p·a = oa + t·da is linear in t: the axis side's root is the larger one where it
+         * rises */
+        realv t = pyrt_narrow(da) > R(0.0) ? pyrt_max(ra, rb) : pyrt_min(ra, rb);
+        t1 = apex_pair ? (pyrt_narrow(ql) != R(0.0) ? t : (realv)NAN) : t1;
+        t2 = apex_pair ? (realv)NAN : t2;
+    }
 #if PYRT_REAL_DOUBLE
-    if (cone) {
+    if (cone) { /* near a generator, the apex pairs' too (lines almost along one pass by it) */
         t1 = infinite_cone_polish_dd(lr, prm, t1);
         t2 = infinite_cone_polish_dd(lr, prm, t2);
     }
 #endif
     if (cone) { /* the nappe on the axis side, tested at the hit point (in wide) */
-        t1 = pyrt_narrow(oa + pyrt_widen(t1) * da) > R(0.0) ? t1 : (realv)NAN;
+        t1 = apex_pair || pyrt_narrow(oa + pyrt_widen(t1) * da) > R(0.0) ? t1 : (realv)NAN;
         t2 = pyrt_narrow(oa + pyrt_widen(t2) * da) > R(0.0) ? t2 : (realv)NAN;
     }
     out->t0 = t1;
@@ -169,7 +196,10 @@ PYRT_FN vec3 infinite_cylinder_normal(vec3 p, idxv part, pyrt_lrec prm)
 PYRT_FN vec3 infinite_cone_normal(vec3 p, idxv part, pyrt_lrec prm)
 {
     vec3 a = lrec_v3(prm, 0), r = v3_sub(p, lrec_v3(prm, 4));
-    return v3_madd(v3_scale(r, lrec_at(prm, 3)), -v3_dot(r, a), a);
+    realv ra = v3_dot(r, a);
+    /* at the apex itself, or rounded past it (a ray through it inside the cone's angle):
+     * the axis, outward */
+    return v3_select(ra > R(0.0), v3_madd(v3_scale(r, lrec_at(prm, 3)), -ra, a), v3_neg(a));
 }
 
 PYRT_FN vec2 infinite_uv(vec3 p, pyrt_lrec prm)
@@ -193,10 +223,13 @@ PYRT_FN vec3 infinite_normal_refined(pyrt_local_ray lr, realv tl, pyrt_lrec prm,
     wvec3 o = w3_sub(lr.ow, q);
     widev tc = infinite_polish_w(o, lr.dw, a, k, 1, tl);
     widev ty = infinite_polish_w(o, lr.dw, a, k * k, 0, tl);
-    widev pick = pyrt_widen(cone ? (realv)R(1.0) : (realv)R(0.0));
-    wvec3 r = w3_madd(o, ty + pick * (tc - ty), lr.dw);
-    widev ra = w3_dot(r, a);
-    vec3 cyl = v3_of(w3_madd(r, -ra, a));
-    vec3 con = v3_of(w3_madd(w3_scale(r, k), -ra, a));
+    /* each shape's point on its own (a blend of the two would carry the other's NaN) */
+    wvec3 ry = w3_madd(o, ty, lr.dw), rc = w3_madd(o, tc, lr.dw);
+    widev rya = w3_dot(ry, a), rca = w3_dot(rc, a);
+    vec3 cyl = v3_of(w3_madd(ry, -rya, a));
+    vec3 con = v3_of(w3_madd(w3_scale(rc, k), -rca, a));
+    /* at the apex itself, or rounded past it (a ray through it inside the cone's angle):
+     * the axis, outward */
+    con = v3_select(pyrt_narrow(rca) > R(0.0), con, v3_neg(v3_of(a)));
     return v3_select(cone, con, cyl);
 }

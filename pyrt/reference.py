@@ -41,14 +41,55 @@ def _frame(axis: np.ndarray) -> np.ndarray:
 
 
 def _quadratic(a, b, c):
-    """Both roots of a t² + b t + c = 0 (textbook formula, long double); NaN where none."""
+    """Both roots of a t² + b t + c = 0 (textbook formula, long double); NaN where none. With
+    a = 0 (a cone's ray along a generator) the one root of b t + c = 0 and NaN."""
     disc = b * b - 4 * a * c
     ok = (disc > 0) & (a != 0)
     s = np.sqrt(np.where(ok, disc, 0))
     safe_a = np.where(a != 0, a, 1)
     r1 = np.where(ok, (-b - s) / (2 * safe_a), np.nan)
     r2 = np.where(ok, (-b + s) / (2 * safe_a), np.nan)
+    linear = (a == 0) & (b != 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r1 = np.where(linear, -c / np.where(linear, b, 1), r1)
     return r1, r2
+
+
+def _nappe_root(lo, ld, a, b, c, radius, slope):
+    """For rays whose direction lies inside a cone's angle (a < 0 in a t² + b t + c, the cone
+    x² + y² = (r0 + k z)² in a frame whose z is the axis): the one root on the true nappe,
+    where the signed radius r0 + k z is not negative. Such a line meets each nappe once (the
+    pair is real, a double root through the apex, where rounding may make it complex), so the
+    pair's member with the larger signed radius is taken and solved again on
+    G(t) = (r0 + k z) − √(x² + y²), monotonic along the line, by bisection in long double
+    across a bracket around it (another road than the quadratic, and one that a line through
+    the apex does not make ill-conditioned)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.sqrt(np.maximum(b * b - 4 * a * c, 0))
+        pair = np.stack([(-b - s) / (2 * a), (-b + s) / (2 * a)])
+        rising = slope * ld[:, 2] > 0  # the signed radius grows with t: the larger root
+
+        def g(t):
+            q = lo + t[:, None] * ld
+            return (radius + slope * q[:, 2]) - np.hypot(q[:, 0], q[:, 1])
+
+        t0 = np.where(rising, pair[1], pair[0])
+        width = 1e-6 * (np.abs(t0) + np.abs(pair[1] - pair[0]) + 1)
+        lo_t, hi_t = t0 - width, t0 + width
+        for _ in range(60):  # widen until G changes sign (it does: G is monotonic, unbounded)
+            bad = np.isfinite(t0) & (np.sign(g(lo_t)) == np.sign(g(hi_t)))
+            if not bad.any():
+                break
+            width = np.where(bad, 4 * width, width)
+            lo_t, hi_t = t0 - width, t0 + width
+        g_lo = g(lo_t)
+        for _ in range(80):
+            mid = (lo_t + hi_t) / 2
+            g_mid = g(mid)
+            same = np.sign(g_mid) == np.sign(g_lo)
+            lo_t, g_lo = np.where(same, mid, lo_t), np.where(same, g_mid, g_lo)
+            hi_t = np.where(same, hi_t, mid)
+        return (lo_t + hi_t) / 2
 
 
 def _emit(out, ray_idx, t, part, normal_obj):
@@ -57,20 +98,30 @@ def _emit(out, ray_idx, t, part, normal_obj):
                 np.broadcast_to(normal_obj, (*t.shape, 3))[keep]))
 
 
-def _quadric_body(o, d, frame, base, radius_at, slope, height):
-    """x² + y² = (r0 + k z)² in the local frame at `base`; keep 0 <= z <= height."""
+def _quadric_body(o, d, frame, base, radius_at, slope, height, pointed=(False, False)):
+    """x² + y² = (r0 + k z)² in the local frame at `base`; keep 0 <= z <= height. A ray inside
+    the cone's angle keeps its true nappe's root alone (_nappe_root), not tested against a
+    pointed end (pointed: base, cap), where it crosses at the apex."""
     lo = (o - base) @ frame.T
     ld = d @ frame.T
     r0, k = radius_at, slope
     a = ld[:, 0] ** 2 + ld[:, 1] ** 2 - (k * ld[:, 2]) ** 2
     b = 2 * (lo[:, 0] * ld[:, 0] + lo[:, 1] * ld[:, 1] - k * ld[:, 2] * (r0 + k * lo[:, 2]))
     c = lo[:, 0] ** 2 + lo[:, 1] ** 2 - (r0 + k * lo[:, 2]) ** 2
+    roots = list(_quadratic(a, b, c))
+    inside_angle = a < 0
+    if inside_angle.any():
+        nappe = _nappe_root(lo, ld, a, b, c, r0, k)
+        roots = [np.where(inside_angle, nappe, roots[0]), np.where(inside_angle, np.nan, roots[1])]
     results = []
-    for t in _quadratic(a, b, c):
+    for t in roots:
         p = lo + t[:, None] * ld
-        inside = (p[:, 2] >= 0) & (p[:, 2] <= height)
-        t = np.where(inside, t, np.nan)
-        radial = p[:, :2] / np.linalg.norm(p[:, :2], axis=1, keepdims=True)
+        above = (p[:, 2] >= 0) | (inside_angle & pointed[0])
+        below = (p[:, 2] <= height) | (inside_angle & pointed[1])
+        t = np.where(above & below, t, np.nan)
+        rho = np.linalg.norm(p[:, :2], axis=1, keepdims=True)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            radial = np.where(rho > 0, p[:, :2] / rho, 0)  # 0 at the apex: the axis normal
         n_local = np.concatenate([radial, np.full((len(t), 1), -k, dtype=LD)], axis=1)
         results.append((t, n_local @ frame))
     return lo, ld, results
@@ -199,7 +250,8 @@ def _object_crossings(obj: Geometry, o: np.ndarray, d: np.ndarray):
         else:
             radii = (p["base_radius"], p["cap_radius"])
         k = (LD(radii[1]) - LD(radii[0])) / LD(height)
-        lo, ld, body = _quadric_body(o, d, frame, base.astype(LD), LD(radii[0]), k, LD(height))
+        lo, ld, body = _quadric_body(o, d, frame, base.astype(LD), LD(radii[0]), k, LD(height),
+                                     (radii[0] == 0, radii[1] == 0))
         for t, normal in body:
             _emit(out, idx, t, 0, normal)
         if not p["open"]:
@@ -223,8 +275,13 @@ def _object_crossings(obj: Geometry, o: np.ndarray, d: np.ndarray):
             a = ld[:, 0] ** 2 + ld[:, 1] ** 2 - k * ld[:, 2] ** 2
             b = 2 * (lo[:, 0] * ld[:, 0] + lo[:, 1] * ld[:, 1] - k * lo[:, 2] * ld[:, 2])
             c = lo[:, 0] ** 2 + lo[:, 1] ** 2 - k * lo[:, 2] ** 2
+        roots = list(_quadratic(a, b, c))
+        inside_angle = (a < 0) if obj.kind == "infinite_cone" else np.zeros(len(a), bool)
+        if inside_angle.any():  # the one root on the nappe z > 0 (radius tanθ·z, see above)
+            nappe = _nappe_root(lo, ld, a, b, c, LD(0), np.sqrt(k))
+            roots = [np.where(inside_angle, np.nan, r) for r in roots]
         with np.errstate(divide="ignore", invalid="ignore"):
-            for t in _quadratic(a, b, c):
+            for t in roots:
                 # Newton on the implicit function at the root (long double): the quadratic's
                 # coefficients lose digits for rays nearly parallel to the surface
                 for _ in range(3):
@@ -243,6 +300,13 @@ def _object_crossings(obj: Geometry, o: np.ndarray, d: np.ndarray):
                 else:  # outward: the gradient of tan²θ·z² − x² − y²'s negative
                     t = np.where(q[:, 2] > 0, t, np.nan)
                     n_local = np.stack([q[:, 0], q[:, 1], -k * q[:, 2]], axis=1)
+                _emit(out, idx, t, 0, n_local @ frame)
+            if inside_angle.any():
+                t = np.where(inside_angle, nappe, np.nan)
+                q = lo + t[:, None] * ld
+                n_local = np.stack([q[:, 0], q[:, 1], -k * q[:, 2]], axis=1)
+                # at the apex (or rounded past it): the axis, outward
+                n_local = np.where((q[:, 2] > 0)[:, None], n_local, [LD(0), LD(0), LD(-1)])
                 _emit(out, idx, t, 0, n_local @ frame)
     elif obj.kind == "disc":
         c, nn = p["center"].astype(LD), p["normal"].astype(LD)

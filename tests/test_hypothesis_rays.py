@@ -24,12 +24,16 @@ ray = st.fixed_dictionaries({
 
 
 def singular_points(obj) -> list[np.ndarray]:
-    """Object-space points where the surface is not smooth and whether a ray through them
-    meets it is not well defined: a pointed cone's apex. (A spindle torus's cusps are met:
-    pyrt.reference polishes them on g, where they are simple roots.)"""
+    """Object-space points where the surface is not smooth, so that its normal there is not
+    defined (each side gives its own): a pointed cone's apex, a spindle torus's cusps. Rays
+    through them cross at a well-defined t (a ray inside the cone's angle enters or leaves at
+    the apex; pyrt.reference polishes a cusp on g, where it is a simple root)."""
     p = obj.params
     if obj.kind == "cone":
         return [p[end] for end in ("base", "cap") if p[f"{end}_radius"] == 0]
+    if obj.kind == "torus" and p["minor_radius"] > p["major_radius"]:
+        y = np.sqrt(p["minor_radius"] ** 2 - p["major_radius"] ** 2)
+        return [np.array([0.0, y, 0.0]), np.array([0.0, -y, 0.0])]
     return []
 
 
@@ -64,11 +68,6 @@ def test_single_rays_agree_with_the_reference(kind, transformed, r, cd):
         return  # a crossing on the window's edge
     h = scene.cast_rays(origins=o, directions=d, tmin=r["tmin"], tmax=r["tmax"],
                         dtype=np.float64, device=cd)
-    if g_ref[0] >= 0 and near_a_singular_point(scene.objects[0], o[0] + t_ref[0] * d[0]):
-        # a crossing at the apex: whether a ray along the pointed cone's axis leaves it
-        # through the apex is a coin toss (a double root of the cone's quadric)
-        event("singular point")
-        return
     assert h.geometry_ids[0] == g_ref[0]
     event("hit" if g_ref[0] >= 0 else "miss")
     if g_ref[0] < 0:
@@ -76,5 +75,8 @@ def test_single_rays_agree_with_the_reference(kind, transformed, r, cd):
         return
     assert h.primitive_ids[0] == p_ref[0]
     np.testing.assert_allclose(h.t_hit[0], t_ref[0], rtol=1e-12)
+    if near_a_singular_point(scene.objects[0], o[0] + t_ref[0] * d[0]):
+        event("singular point")  # the normal there is either side's
+        return
     np.testing.assert_allclose(h.primitive_normals[0], n_ref[0], atol=1e-9)
     assert h.front_face[0] == (np.dot(d[0], n_ref[0]) < 0)

@@ -8,9 +8,12 @@
  * Xp = X − (X·va)va the part across the axis, the body is ‖Op + t·Dp‖² = ρ(s0 + t·ds)²:
  * a = ‖Dp‖² − k²ds², h = Dp·Op − k·ds·ρ(s0), c = ‖Op‖² − ρ(s0)². A root counts only when its
  * hit point lies in −hh ≤ s ≤ hh: this also rejects the cone's other nappe, beyond the apex
- * (ERRATA 5.2.8: the hit point is tested, not the ray origin). The caps are the discs of
- * radius rB and rC at the ends (none for a radius of 0, none when open). A ray parallel to
- * the axis (ds = 0) meets no cap; for the cylinder then a = 0 and it meets nothing.
+ * (ERRATA 5.2.8: the hit point is tested, not the ray origin); a direction inside the
+ * cone's angle keeps the true nappe's root alone, so that a ray through a pointed end's apex
+ * crosses there (see frustum_crossings). The caps are the discs of radius rB and rC at the
+ * ends (none for a radius of 0, none when open). A ray parallel to the axis (ds = 0) meets no
+ * cap; for the cylinder then a = 0 and it meets nothing; a cone's ray along a generator
+ * (a = 0) meets the body once.
  * Parameters: va.xyz, hh, rB, rC. Slots: 0, 1 body (part 0); 2 base cap (part 1); 3 end cap
  * (part 2).
  */
@@ -18,7 +21,6 @@
 #define PYRT_FRUSTUM_H
 
 #include "common/hit.h"
-#include "common/roots.h"
 
 #define PYRT_FLAG_OPEN 2
 
@@ -29,12 +31,43 @@ PYRT_FN void frustum_crossings(pyrt_local_ray lr, vec3 va, real hh, real r_base,
     realv s0 = v3_dot(lr.o, va), ds = v3_dot(lr.d, va);
     vec3 dp = v3_madd(lr.d, -ds, va), op = v3_madd(lr.o, -s0, va);
     realv rho0 = r_base + k * (s0 + hh);
-    realv t1, t2;
-    pyrt_solve_quadratic(v3_dot(dp, dp) - k * k * ds * ds, v3_dot(dp, op) - k * ds * rho0,
-                         v3_dot(op, op) - rho0 * rho0, &t1, &t2);
+    realv qa = v3_dot(dp, dp) - k * k * ds * ds, qh = v3_dot(dp, op) - k * ds * rho0;
+    realv qc = v3_dot(op, op) - rho0 * rho0;
+    realv disc = qh * qh - qa * qc;
+    /* A direction inside the cone's angle (qa < 0) meets each nappe of the double cone once:
+     * h² − a·c ≥ 0 holds exactly (reverse Cauchy-Schwarz for the quadric's Lorentzian form),
+     * 0 for a line through the apex. Near it (disc < 1e-2·h²) rounding makes the pair complex
+     * or moves it by √eps, and the s test cannot tell the nappes apart at the apex: those
+     * lanes take the true nappe's root alone, from a discriminant without that rounding. */
+    maskv apex_pair = qa < R(0.0) && disc < R(1e-2) * qh * qh;
+    realv q = -(qh + pyrt_copysign(pyrt_sqrt(pyrt_max(disc, (realv)R(0.0))), qh));
+    /* qa = 0 (a cone's direction along a generator, exact for simple radii and heights)
+     * leaves one root, c/q: q/qa is then infinite and fails the s test */
+    maskv ok = (disc > R(0.0) || apex_pair) && q != R(0.0);
+    realv r1 = q / qa, r2 = qc / q;
+    realv t1 = pyrt_min(r1, r2), t2 = pyrt_max(r1, r2);
     realv s1 = s0 + t1 * ds, s2 = s0 + t2 * ds;
-    out->t0 = s1 >= -hh && s1 <= hh ? t1 : (realv)NAN;
-    out->t1 = s2 >= -hh && s2 <= hh ? t2 : (realv)NAN;
+    out->t0 = ok && s1 >= -hh && s1 <= hh ? t1 : (realv)NAN;
+    out->t1 = ok && s2 >= -hh && s2 <= hh ? t2 : (realv)NAN;
+    if (pyrt_any(apex_pair)) {
+        /* h² − a·c again, as Lagrange's identity for the quadric's form writes it:
+         * ‖ρ0·dp − k·ds·op‖² − ‖op × dp‖², both vectors small near the apex, so that its
+         * rounding is eps times their size, not eps·h² (which left the pair √eps apart) */
+        realv kds = k * ds;
+        vec3 e = v3_sub(v3_scale(dp, rho0), v3_scale(op, kds)), x = v3_cross(op, dp);
+        realv disc_l = pyrt_max(v3_dot(e, e) - v3_dot(x, x), (realv)R(0.0));
+        realv ql = -(qh + pyrt_copysign(pyrt_sqrt(disc_l), qh));
+        realv ra = ql / qa, rb = qc / ql;
+        /* the signed radius ρ(s0 + t·ds) is linear in t with slope k·ds: the true nappe's root
+         * (ρ ≥ 0) is the larger one where it rises; at a pointed end s is not tested against
+         * the end, where rounding puts a crossing through the apex on either side of it */
+        realv t = kds > R(0.0) ? pyrt_max(ra, rb) : pyrt_min(ra, rb);
+        realv s = s0 + t * ds;
+        real s_lo = r_base == R(0.0) ? -INFINITY : -hh, s_hi = r_cap == R(0.0) ? INFINITY : hh;
+        maskv in = ql != R(0.0) && s >= s_lo && s <= s_hi;
+        out->t0 = apex_pair ? (in ? t : (realv)NAN) : out->t0;
+        out->t1 = apex_pair ? (realv)NAN : out->t1;
+    }
     maskv caps = PYRT_MASK(!open) && ds != R(0.0);
     realv tb = (-hh - s0) / ds, tc = (hh - s0) / ds;
     vec3 ab = v3_madd(op, tb, dp), ac = v3_madd(op, tc, dp);

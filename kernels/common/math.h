@@ -172,6 +172,10 @@ PYRT_FN wvec3 w3_madd(wvec3 a, widev s, wvec3 b)
 }
 PYRT_FN widev w3_dot(wvec3 a, wvec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 PYRT_FN wvec3 w3_scale(wvec3 a, widev s) { return w3(a.x * s, a.y * s, a.z * s); }
+PYRT_FN wvec3 w3_cross(wvec3 a, wvec3 b)
+{
+    return w3(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x);
+}
 PYRT_FN wvec3 w3_rec(__global const wide *p) { return w3((widev)p[0], (widev)p[1], (widev)p[2]); }
 PYRT_FN wvec3 w3_gather(__global const wide *base, idxv index)
 {
