@@ -38,8 +38,12 @@ PYRT_FN void frustum_crossings(pyrt_local_ray lr, vec3 va, real hh, real r_base,
      * h² − a·c ≥ 0 holds exactly (reverse Cauchy-Schwarz for the quadric's Lorentzian form),
      * 0 for a line through the apex. Near it (disc < 1e-2·h²) rounding makes the pair complex
      * or moves it by √eps, and the s test cannot tell the nappes apart at the apex: those
-     * lanes take the true nappe's root alone, from a discriminant without that rounding. */
-    maskv apex_pair = qa < R(0.0) && disc < R(1e-2) * qh * qh;
+     * lanes take the true nappe's root alone, from a discriminant without that rounding.
+     * Only where the apex is the shape's own or near it (an end radius within 1 % of the
+     * other's: a truncated cone's roots near its apex lie outside it, and a cylinder has
+     * none), so that other cones pay nothing for it. */
+    bool sharp = r_base <= R(0.01) * r_cap || r_cap <= R(0.01) * r_base;
+    maskv apex_pair = PYRT_MASK(sharp) && qa < R(0.0) && disc < R(1e-2) * qh * qh;
     realv q = -(qh + pyrt_copysign(pyrt_sqrt(pyrt_max(disc, (realv)R(0.0))), qh));
     /* qa = 0 (a cone's direction along a generator, exact for simple radii and heights)
      * leaves one root, c/q: q/qa is then infinite and fails the s test */
