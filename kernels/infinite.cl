@@ -126,12 +126,15 @@ PYRT_FN void infinite_crossings(pyrt_local_ray lr, __global const wide *prm, int
     widev disc = qh * qh - qa * qc;
     /* A cone's direction inside its angle (qa > 0) meets the double cone once on each nappe:
      * h² − a·c ≥ 0 exactly (reverse Cauchy-Schwarz for the quadric's Lorentzian form), 0 for a
-     * line through the apex. Near it (disc < 1e-2·h²) rounding makes the pair complex or moves
-     * it by √eps, the residual test cannot accept it and the nappe test cannot tell the
-     * nappes apart: those lanes take the axis side's root alone, from a discriminant without
-     * that rounding. */
-    maskv apex_pair = PYRT_MASK(cone) && pyrt_narrow(qa) > R(0.0) &&
+     * line through the apex, where the ray enters or leaves the nappe; one outside the angle
+     * through the apex only touches it (0 as well). Near the apex (disc < 1e-2·h²) rounding
+     * makes a pair complex or moves it by √eps either way, which the residual test then
+     * rejects, and the nappe test cannot tell the nappes apart there: those lanes take their
+     * roots from the discriminant written without that rounding (below), and inside the angle
+     * the axis side's root alone. */
+    maskv near_apex = PYRT_MASK(cone) && pyrt_narrow(qa) != R(0.0) &&
                       pyrt_narrow(disc) < R(1e-2) * pyrt_narrow(qh * qh);
+    maskv inside_angle = near_apex && pyrt_narrow(qa) > R(0.0);
     maskv positive = pyrt_narrow(disc) > R(0.0);
     widev root = pyrt_sqrt_w(disc * pyrt_widen(positive ? (realv)R(1.0) : (realv)R(0.0)));
     widev sign = pyrt_widen(pyrt_copysign((realv)R(1.0), pyrt_narrow(qh)));
@@ -139,28 +142,33 @@ PYRT_FN void infinite_crossings(pyrt_local_ray lr, __global const wide *prm, int
     /* qa = 0 (a cone's direction along a generator: exact for 45° and other simple angles)
      * leaves one root, qc/q; q/qa is then infinite and polishes to NaN */
     realv r1 = pyrt_narrow(q / qa), r2 = pyrt_narrow(qc / q);
-    maskv ok = (positive || apex_pair) && pyrt_narrow(q) != R(0.0);
+    maskv ok = positive && pyrt_narrow(q) != R(0.0);
     realv lo = ok ? pyrt_min(r1, r2) : (realv)NAN, hi = ok ? pyrt_max(r1, r2) : (realv)NAN;
-    realv t1 = infinite_polish(o, d, a, k, cone, lo);
-    realv t2 = infinite_polish(o, d, a, k, cone, hi);
-    if (cone && pyrt_any(apex_pair)) {
+    realv t_axis_side = (realv)NAN;
+    if (cone && pyrt_any(near_apex)) {
         /* h² − a·c again, as Lagrange's identity for the form M = a·aᵀ − s·I writes it,
          * −(o × d)ᵀ·adj(M)·(o × d) = s·(|a|² − s)·‖o × d‖² − s·((o × d)·a)²: o × d is small for
-         * a line near the apex, so its rounding is eps times that, not eps·h² (which left the
-         * pair √eps apart) */
+         * a line near the apex, so its rounding is eps times that, not eps·h² */
         wvec3 x = w3_cross(o, d);
         widev xa = w3_dot(x, a);
         widev disc_l = s * (w3_dot(a, a) - s) * w3_dot(x, x) - s * xa * xa;
-        widev root_l = pyrt_sqrt_w(disc_l * pyrt_widen(pyrt_narrow(disc_l) > R(0.0)
-                                                           ? (realv)R(1.0) : (realv)R(0.0)));
-        widev ql = -(qh + sign * root_l);
+        maskv positive_l = pyrt_narrow(disc_l) > R(0.0);
+        widev ql = -(qh + sign * pyrt_sqrt_w(disc_l * pyrt_widen(positive_l ? (realv)R(1.0)
+                                                                              : (realv)R(0.0))));
         realv ra = pyrt_narrow(ql / qa), rb = pyrt_narrow(qc / ql);
-        /* p·a = oa + t·da is linear in t: the axis side's root is the larger one where it
-         * rises */
-        realv t = pyrt_narrow(da) > R(0.0) ? pyrt_max(ra, rb) : pyrt_min(ra, rb);
-        t1 = apex_pair ? (pyrt_narrow(ql) != R(0.0) ? t : (realv)NAN) : t1;
-        t2 = apex_pair ? (realv)NAN : t2;
+        maskv ok_l = (positive_l || inside_angle) && pyrt_narrow(ql) != R(0.0);
+        realv lo_l = ok_l ? pyrt_min(ra, rb) : (realv)NAN, hi_l = ok_l ? pyrt_max(ra, rb)
+                                                                      : (realv)NAN;
+        /* inside the angle p·a = oa + t·da is linear in t: the axis side's root is the larger
+         * one where it rises (not polished on f, whose root is double there) */
+        t_axis_side = pyrt_narrow(da) > R(0.0) ? hi_l : lo_l;
+        lo = near_apex ? lo_l : lo;
+        hi = near_apex ? hi_l : hi;
     }
+    realv t1 = infinite_polish(o, d, a, k, cone, lo);
+    realv t2 = infinite_polish(o, d, a, k, cone, hi);
+    t1 = inside_angle ? t_axis_side : t1;
+    t2 = inside_angle ? (realv)NAN : t2;
 #if PYRT_REAL_DOUBLE
     if (cone) { /* near a generator, the apex pairs' too (lines almost along one pass by it) */
         t1 = infinite_cone_polish_dd(lr, prm, t1);
@@ -168,7 +176,7 @@ PYRT_FN void infinite_crossings(pyrt_local_ray lr, __global const wide *prm, int
     }
 #endif
     if (cone) { /* the nappe on the axis side, tested at the hit point (in wide) */
-        t1 = apex_pair || pyrt_narrow(oa + pyrt_widen(t1) * da) > R(0.0) ? t1 : (realv)NAN;
+        t1 = inside_angle || pyrt_narrow(oa + pyrt_widen(t1) * da) > R(0.0) ? t1 : (realv)NAN;
         t2 = pyrt_narrow(oa + pyrt_widen(t2) * da) > R(0.0) ? t2 : (realv)NAN;
     }
     out->t0 = t1;

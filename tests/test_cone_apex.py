@@ -55,12 +55,20 @@ def test_rays_through_a_pointed_apex_cross_there(dtype):
 
 def test_a_ray_through_the_apex_outside_the_angle_only_touches(dtype):
     """Through the apex across the axis (outside the cone's angle) the ray meets the solid in
-    that one point: a tangency, which counts as no crossing, as at any grazing contact."""
+    that one point: a tangency, which counts as no crossing, as at any grazing contact. Where
+    the local ray's rounding (its origin moved next to the centre) passes it a rounding below
+    the apex, it cuts the tip: then twice, at the apex; never an odd count."""
     s = pyrt.Scene()
     s.add_cone([0, 0, 0], 1.0, [0, 2, 0], 0.0)
-    h = s.cast_rays(origins=[[-5, 2, 0], [-2, 1.5, -2]], directions=[[1, 0, 0], [1, 0.25, 1]],
-                    dtype=dtype)
-    assert not h.hit.any()
+    o = np.array([[-5, 2, 0], [-2, 1.5, -2], [-2, 4, -2], [2, 1, 2], [-4, 4, 0]], float)
+    d = np.array([[1, 0, 0], [1, 0.25, 1], [1, -1, 1], [-1, 0.5, -1], [2, -1, 0]], float)
+    t_apex = np.array([5, 2, 2, 2, 2], float)
+    h = s.cast_rays(origins=o, directions=d, dtype=dtype)
+    counts = s.count_intersections(origins=o, directions=d, dtype=dtype)
+    np.testing.assert_array_equal(counts % 2, 0)
+    np.testing.assert_array_equal(h.hit, counts > 0)
+    np.testing.assert_allclose(h.t_hit[h.hit], t_apex[h.hit], rtol=1e-6)
+    assert h.hit.sum() <= 1  # the exact cases (no rounding in the local ray) touch
 
 
 def test_transformed_pointed_cone_apex(dtype):
@@ -160,3 +168,47 @@ def test_random_rays_through_and_near_the_apex_match_the_reference(kind, dtype, 
                                rtol=1e-3 if dtype == np.float32 else 1e-11)
     counts = s.count_intersections(origins=o, directions=d, dtype=dtype)
     np.testing.assert_array_equal(counts, np.bincount(cr.ray[cr.t > 0], minlength=n))
+
+
+@pytest.mark.parametrize("kind", ["pointed", "truncated", "infinite"])
+def test_grid_rays_match_the_reference(kind, dtype):
+    """What a student types: origins on the integer grid of [-3, 3]^3, directions with
+    components in {-1, 0, 1} (and a few with 2), against pyrt.reference; leaving out rays
+    whose origin lies on the surface and rays within 1e-7 of grazing (nudged four ways,
+    reference.stable_rays) or touching the apex from outside the angle (see above), whose
+    answer is either. The same hit/miss, t and counts."""
+    s = pyrt.Scene()
+    if kind == "pointed":
+        s.add_cone([0, -1, 0], 1.0, [0, 1, 0], 0.0)
+        apex, slope = np.array([0.0, 1, 0]), 0.5  # radius / height
+    elif kind == "truncated":
+        s.add_cone([0, -1, 0], 1.0, [0, 1, 0], 0.5)
+        apex, slope = np.array([0.0, 3, 0]), 0.25
+    else:
+        s.add_infinite_cone([0, 0, 0], [0, 1, 0], 45.0)
+        apex, slope = np.zeros(3), 1.0
+    grid = np.arange(-3.0, 4.0)
+    origins = np.stack(np.meshgrid(grid, grid, grid, indexing="ij"), -1).reshape(-1, 3)
+    dirs = np.stack(np.meshgrid([-1.0, 0, 1], [-1.0, 0, 1], [-1.0, 0, 1], indexing="ij"),
+                    -1).reshape(-1, 3)
+    dirs = np.concatenate([dirs[np.any(dirs != 0, axis=1)],
+                           [[1, 2, 0], [0, 1, 2], [2, 0, 1], [1, -2, 1], [0.5, -1, 0]]])
+    o = np.repeat(origins, len(dirs), axis=0)
+    d = np.tile(dirs, (len(origins), 1))
+    stable, (t_ref, *_) = ref.stable_rays(s.objects, o, d, 1e-7, same_count=True)
+    cr = ref.crossings(s.objects, o, d)
+    stable[cr.ray[np.abs(cr.t) <= 1e-6]] = False  # origins on the surface
+    w = o - apex
+    through_apex = np.linalg.norm(np.cross(w, d), axis=1) <= 1e-9 * np.linalg.norm(d, axis=1)
+    outside_angle = np.hypot(d[:, 0], d[:, 2]) > slope * np.abs(d[:, 1])
+    stable &= ~(through_apex & outside_angle)
+    h = s.cast_rays(origins=o, directions=d, dtype=dtype)
+    stable &= ~(h.hit & (h.t_hit <= 1e-6))  # self-hits at t ~ eps from such origins
+    assert stable.sum() > 0.8 * len(o)
+    np.testing.assert_array_equal(h.hit[stable], np.isfinite(t_ref[stable]))
+    both = stable & h.hit
+    np.testing.assert_allclose(h.t_hit[both], t_ref[both],
+                               rtol=1e-5 if dtype == np.float32 else 1e-12)
+    counts = np.asarray(s.count_intersections(origins=o, directions=d, dtype=dtype))
+    expected = np.bincount(cr.ray[cr.t > 0], minlength=len(o))
+    np.testing.assert_array_equal(counts[stable], expected[stable])

@@ -36,42 +36,48 @@ PYRT_FN void frustum_crossings(pyrt_local_ray lr, vec3 va, real hh, real r_base,
     realv disc = qh * qh - qa * qc;
     /* A direction inside the cone's angle (qa < 0) meets each nappe of the double cone once:
      * h² − a·c ≥ 0 holds exactly (reverse Cauchy-Schwarz for the quadric's Lorentzian form),
-     * 0 for a line through the apex. Near it (disc < 1e-2·h²) rounding makes the pair complex
-     * or moves it by √eps, and the s test cannot tell the nappes apart at the apex: those
-     * lanes take the true nappe's root alone, from a discriminant without that rounding.
-     * Only where the apex is the shape's own or near it (an end radius within 1 % of the
-     * other's: a truncated cone's roots near its apex lie outside it, and a cylinder has
-     * none), so that other cones pay nothing for it. */
+     * 0 for a line through the apex, where the ray enters or leaves the solid; one outside
+     * the angle (qa > 0) through the apex only touches it (0 as well). Near the apex
+     * (disc < 1e-2·h²) rounding makes a pair complex or moves it by √eps either way, and the
+     * s test cannot tell the nappes apart there: those lanes take their roots from the
+     * discriminant written without that rounding (below), and inside the angle the true
+     * nappe's root alone. Only where the apex is the shape's own or near it (an end radius
+     * within 1 % of the other's: a truncated cone's roots near its apex lie outside it, and a
+     * cylinder has none), so that other cones pay nothing for it. */
     bool sharp = r_base <= R(0.01) * r_cap || r_cap <= R(0.01) * r_base;
-    maskv apex_pair = PYRT_MASK(sharp) && qa < R(0.0) && disc < R(1e-2) * qh * qh;
+    maskv near_apex = PYRT_MASK(sharp) && qa != R(0.0) && disc < R(1e-2) * qh * qh;
+    maskv inside_angle = near_apex && qa < R(0.0);
     realv q = -(qh + pyrt_copysign(pyrt_sqrt(pyrt_max(disc, (realv)R(0.0))), qh));
     /* qa = 0 (a cone's direction along a generator, exact for simple radii and heights)
      * leaves one root, c/q: q/qa is then infinite and fails the s test */
-    maskv ok = (disc > R(0.0) || apex_pair) && q != R(0.0);
+    maskv ok = (disc > R(0.0) || inside_angle) && q != R(0.0);
     realv r1 = q / qa, r2 = qc / q;
     realv t1 = pyrt_min(r1, r2), t2 = pyrt_max(r1, r2);
-    realv s1 = s0 + t1 * ds, s2 = s0 + t2 * ds;
-    out->t0 = ok && s1 >= -hh && s1 <= hh ? t1 : (realv)NAN;
-    out->t1 = ok && s2 >= -hh && s2 <= hh ? t2 : (realv)NAN;
-    if (pyrt_any(apex_pair)) {
+    if (pyrt_any(near_apex)) {
         /* h² − a·c again, as Lagrange's identity for the quadric's form writes it:
          * ‖ρ0·dp − k·ds·op‖² − ‖op × dp‖², both vectors small near the apex, so that its
-         * rounding is eps times their size, not eps·h² (which left the pair √eps apart) */
+         * rounding is eps times their size, not eps·h² */
         realv kds = k * ds;
         vec3 e = v3_sub(v3_scale(dp, rho0), v3_scale(op, kds)), x = v3_cross(op, dp);
-        realv disc_l = pyrt_max(v3_dot(e, e) - v3_dot(x, x), (realv)R(0.0));
-        realv ql = -(qh + pyrt_copysign(pyrt_sqrt(disc_l), qh));
+        realv disc_l = v3_dot(e, e) - v3_dot(x, x);
+        realv ql = -(qh + pyrt_copysign(pyrt_sqrt(pyrt_max(disc_l, (realv)R(0.0))), qh));
         realv ra = ql / qa, rb = qc / ql;
-        /* the signed radius ρ(s0 + t·ds) is linear in t with slope k·ds: the true nappe's root
-         * (ρ ≥ 0) is the larger one where it rises; at a pointed end s is not tested against
-         * the end, where rounding puts a crossing through the apex on either side of it */
-        realv t = kds > R(0.0) ? pyrt_max(ra, rb) : pyrt_min(ra, rb);
-        realv s = s0 + t * ds;
-        real s_lo = r_base == R(0.0) ? -INFINITY : -hh, s_hi = r_cap == R(0.0) ? INFINITY : hh;
-        maskv in = ql != R(0.0) && s >= s_lo && s <= s_hi;
-        out->t0 = apex_pair ? (in ? t : (realv)NAN) : out->t0;
-        out->t1 = apex_pair ? (realv)NAN : out->t1;
+        realv lo = pyrt_min(ra, rb), hi = pyrt_max(ra, rb);
+        /* inside the angle the signed radius ρ(s0 + t·ds), linear in t with slope k·ds, is
+         * the larger at the true nappe's root (ρ ≥ 0): the larger root where it rises */
+        realv t = kds > R(0.0) ? hi : lo;
+        maskv real_pair = (disc_l > R(0.0) || inside_angle) && ql != R(0.0);
+        t1 = near_apex ? (inside_angle ? t : lo) : t1;
+        t2 = near_apex ? (inside_angle ? (realv)NAN : hi) : t2;
+        ok = near_apex ? real_pair : ok;
     }
+    realv s1 = s0 + t1 * ds, s2 = s0 + t2 * ds;
+    /* a root inside the angle near a pointed end is not tested against that end, where
+     * rounding puts a crossing through the apex on either side of it */
+    realv s1_lo = inside_angle && PYRT_MASK(r_base == R(0.0)) ? (realv)(-INFINITY) : (realv)(-hh);
+    realv s1_hi = inside_angle && PYRT_MASK(r_cap == R(0.0)) ? (realv)INFINITY : (realv)hh;
+    out->t0 = ok && s1 >= s1_lo && s1 <= s1_hi ? t1 : (realv)NAN;
+    out->t1 = ok && s2 >= -hh && s2 <= hh ? t2 : (realv)NAN;
     maskv caps = PYRT_MASK(!open) && ds != R(0.0);
     realv tb = (-hh - s0) / ds, tc = (hh - s0) / ds;
     vec3 ab = v3_madd(op, tb, dp), ac = v3_madd(op, tc, dp);
