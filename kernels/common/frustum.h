@@ -45,7 +45,13 @@ PYRT_FN void frustum_crossings(pyrt_local_ray lr, vec3 va, real hh, real r_base,
      * within 1 % of the other's: a truncated cone's roots near its apex lie outside it, and a
      * cylinder has none), so that other cones pay nothing for it. */
     bool sharp = r_base <= R(0.01) * r_cap || r_cap <= R(0.01) * r_base;
-    maskv near_apex = PYRT_MASK(sharp) && qa != R(0.0) && disc < R(1e-2) * qh * qh;
+    /* outside the angle, only pairs whose middle t = −qh/qa lies within 0.1·hh of the apex
+     * along the axis (s* = −hh − rB/k): a ray grazing the body elsewhere keeps the usual
+     * roots (a tangency there is rounding's call either way) and the common path */
+    real s_apex = sharp ? -hh - r_base / k : R(0.0);
+    maskv by_apex = pyrt_fabs(s0 * qa - qh * ds - s_apex * qa) <= R(0.1) * hh * pyrt_fabs(qa);
+    maskv near_apex = PYRT_MASK(sharp) && qa != R(0.0) && disc < R(1e-2) * qh * qh &&
+                      (qa < R(0.0) || by_apex);
     maskv inside_angle = near_apex && qa < R(0.0);
     realv q = -(qh + pyrt_copysign(pyrt_sqrt(pyrt_max(disc, (realv)R(0.0))), qh));
     /* qa = 0 (a cone's direction along a generator, exact for simple radii and heights)
