@@ -13,7 +13,7 @@ PYRT_FN void cone_crossings(pyrt_local_ray lr, __global const wide *prm, int fla
                             pyrt_crossings *out)
 {
     frustum_crossings(lr, v3_rec(prm), prm[3], prm[4], prm[5],
-                      (flags & PYRT_FLAG_OPEN) != 0, out);
+                      (flags & PYRT_FLAG_OPEN) != 0, true, out);
 }
 
 PYRT_FN vec3 cone_normal(vec3 p, idxv part, pyrt_lrec prm)

@@ -10,7 +10,7 @@ PYRT_FN void cylinder_crossings(pyrt_local_ray lr, __global const wide *prm, int
                                 pyrt_crossings *out)
 {
     frustum_crossings(lr, v3_rec(prm), prm[3], prm[4], prm[4],
-                      (flags & PYRT_FLAG_OPEN) != 0, out);
+                      (flags & PYRT_FLAG_OPEN) != 0, false, out);
 }
 
 PYRT_FN vec3 cylinder_normal(vec3 p, idxv part, pyrt_lrec prm)

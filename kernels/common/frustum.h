@@ -25,7 +25,7 @@
 #define PYRT_FLAG_OPEN 2
 
 PYRT_FN void frustum_crossings(pyrt_local_ray lr, vec3 va, real hh, real r_base, real r_cap,
-                               bool open, pyrt_crossings *out)
+                               bool open, bool cone, pyrt_crossings *out)
 {
     real k = (r_cap - r_base) / (R(2.0) * hh);
     realv s0 = v3_dot(lr.o, va), ds = v3_dot(lr.d, va);
@@ -43,8 +43,10 @@ PYRT_FN void frustum_crossings(pyrt_local_ray lr, vec3 va, real hh, real r_base,
      * discriminant written without that rounding (below), and inside the angle the true
      * nappe's root alone. Only where the apex is the shape's own or near it (an end radius
      * within 1 % of the other's: a truncated cone's roots near its apex lie outside it, and a
-     * cylinder has none), so that other cones pay nothing for it. */
-    bool sharp = r_base <= R(0.01) * r_cap || r_cap <= R(0.01) * r_base;
+     * cylinder, `cone` false at its call, has none and compiles without it); other cones
+     * pay only for the masks (about 6 % of their instructions, benchmarks/HISTORY.md,
+     * session 21). */
+    bool sharp = cone && (r_base <= R(0.01) * r_cap || r_cap <= R(0.01) * r_base);
     /* outside the angle, only pairs whose middle t = −qh/qa lies within 0.1·hh of the apex
      * along the axis (s* = −hh − rB/k): a ray grazing the body elsewhere keeps the usual
      * roots (a tangency there is rounding's call either way) and the common path */
