@@ -43,6 +43,9 @@ class PackedScene:
                           # node_records
     tri_face: np.ndarray  # (F,) int32: each face's index within its mesh
     top: np.ndarray       # int32: top-level root (−1: none), unbounded count and ids, leaf ids
+    # the world point every position above is relative to (world_shift; None: the origin):
+    # the queries subtract it from the rays' origins, in float64, before rounding them
+    shift: np.ndarray | None = None
     # the kernels' scene arguments per OpenCL context (queries.scene_arguments): made once, not
     # per query (six buffers a call cost 25 µs of a 1,024-ray query's 0.5 ms; on a GPU each
     # query copied the whole scene again)
@@ -109,10 +112,16 @@ def node_records(box: np.ndarray, node: np.ndarray, dtype) -> np.ndarray:
     return rec
 
 
-def _object_bound(obj: Geometry) -> tuple[np.ndarray, float] | None:
-    """A sphere (centre, radius) holding the shape in object space; None for planes."""
+def _object_bound(obj: Geometry, memo: dict | None = None) -> tuple[np.ndarray, float] | None:
+    """A sphere (centre, radius) holding the shape in object space; None for planes. ``memo``
+    keeps a mesh's (an instance shares its mesh's arrays: one pass over the vertices)."""
     p = obj.params
     kind = obj.kind
+    if kind in ("triangle", "mesh") and memo is not None:
+        key = (id(p["vertices"]), id(p["faces"]))
+        if key not in memo:
+            memo[key] = (p["vertices"], p["faces"], _object_bound(obj))
+        return memo[key][2]
     if kind == "sphere":
         return p["center"], p["radius"]
     if kind == "box":
@@ -141,12 +150,12 @@ def _object_bound(obj: Geometry) -> tuple[np.ndarray, float] | None:
     return None
 
 
-def _world_bound(obj: Geometry) -> list[float]:
+def _world_bound(obj: Geometry, memo: dict | None = None) -> list[float]:
     """The world-space bounding sphere the kernels cull with (scene.cl, pyrt_may_hit_bound),
     as [radius + |centre|, centre, radius]: the object sphere's centre transformed, its radius
     times the transform's largest stretch (spectral norm), a little widened; radius −1 (never
     culled) for planes."""
-    b = _object_bound(obj)
+    b = _object_bound(obj, memo)
     if b is None:
         return [0.0, 0.0, 0.0, 0.0, -1.0]
     c, r = np.asarray(b[0], float), float(b[1])
@@ -241,42 +250,155 @@ def _top_level(obj_r: np.ndarray, n_node: int, dtype):
             _placed(tree.node, n_node, 2 + len(free)))
 
 
-def _pack_plain_spheres(objects: tuple[Geometry, ...], obj_i: np.ndarray,
-                        obj_r: np.ndarray) -> np.ndarray:
-    """The rows of the spheres without a transform, all at once (what pack's loop writes for
-    each, the same numbers: 10^6 spheres packed in a fraction of the loop's 8 s); returns
-    which objects those were."""
+@dataclass
+class WorldBounds:
+    """Every object's world bounding sphere as pack stores it (rows [radius + |centre|,
+    centre, radius], radius −1 for unbounded objects), with the spheres without a transform
+    gathered as arrays (pack writes their rows all at once: 10^6 spheres in a fraction of a
+    loop's 8 s). One per scene version (Scene._world_bounds): the queries need the shift
+    before packing."""
+
+    rows: np.ndarray      # (M, 5)
+    plain: np.ndarray     # (M,) bool: spheres without a transform
+    centre: np.ndarray    # (P, 3) their centres
+    radius: np.ndarray    # (P,) their radii
+    meshes: dict          # each mesh's object-space bound, by its arrays (instances share),
+                          # and under "shift" world_shift's answer
+
+
+def world_bounds(objects: tuple[Geometry, ...]) -> WorldBounds:
     plain = np.array([o.kind == "sphere" and o.transform is None for o in objects], bool)
     ks = np.flatnonzero(plain)
-    if len(ks) == 0:
-        return plain
     centre = np.array([objects[k].params["center"] for k in ks], float).reshape(-1, 3)
     radius = np.array([objects[k].params["radius"] for k in ks], float)
-    obj_i[ks] = [TYPE_IDS["sphere"], 0, 0, 0]
-    obj_r[ks, 12:15] = centre
-    obj_r[ks, PRM] = radius
+    rows = np.zeros((len(objects), 5))
     bound = _widened(radius)  # as _world_bound
-    obj_r[ks, BOUND - 1] = bound + _length(*centre.T, np.sqrt)
-    obj_r[ks, BOUND:BOUND + 3] = centre
-    obj_r[ks, BOUND + 3] = bound
-    return plain
+    rows[ks, 0] = bound + _length(*centre.T, np.sqrt)
+    rows[ks, 1:4] = centre
+    rows[ks, 4] = bound
+    memo: dict = {}
+    for k in np.flatnonzero(~plain):
+        rows[k] = _world_bound(objects[k], memo)
+    return WorldBounds(rows, plain, centre, radius, memo)
+
+
+# Where a scene's bounded objects lie farther from the world origin than FAR times their
+# extent (UTM or geodetic coordinates, a part placed far out), everything is packed relative to
+# a point near their centre and the queries move the rays' origins by the same amount in
+# float64 before rounding them: float32 coordinates then keep their digits for the scene's own
+# size instead of spending them on the distance from the origin (benchmarks/far_origin.py:
+# a 10 m mesh at 1e6 m, float32 against float64, 0.6 m -> 1e-4 m). Nearer scenes are packed
+# as they are, bit for bit. In a shifted scene every mesh without a transform keeps its
+# vertices relative to its own centre where that lies FAR of its extents out (else as they
+# are, given a frame the shift can move); so does a mesh FAR_MESH of its extents out in any
+# scene (one far part in a scene near the origin: its rays' rounding is then small).
+FAR = 8.0
+FAR_MESH = 1024.0
+
+
+def _rounded_centre(centre: np.ndarray, extent: float, far: float = FAR
+                    ) -> np.ndarray | None:
+    """``centre`` rounded to a multiple of the power of two at or below ``extent`` (so that a
+    shift by it is exact for coordinates on that grid, and leaves the shape within twice its
+    extent of the origin), or None where it lies within ``far`` extents of the origin (or the
+    extent is 0 or not finite)."""
+    if not (np.isfinite(extent) and extent > 0 and np.all(np.isfinite(centre))):
+        return None
+    if float(np.max(np.abs(centre))) <= far * extent:
+        return None
+    q = 2.0 ** math.floor(math.log2(extent))
+    return np.round(centre / q) * q
+
+
+def world_shift(bounds: WorldBounds) -> np.ndarray | None:
+    """The point a scene is packed relative to (see FAR), from its bounded objects' box, or
+    None; computed once per WorldBounds (queries ask for it every call)."""
+    if "shift" not in bounds.meshes:  # the memo dict carries it (its other keys are tuples)
+        bounds.meshes["shift"] = _box_centre(bounds.rows)
+    return bounds.meshes["shift"]
+
+
+def _box_centre(rows: np.ndarray) -> np.ndarray | None:
+    r = rows[:, 4]
+    bounded = r >= 0
+    if not bounded.any():
+        return None
+    if not bounded.all():
+        rows, r = rows[bounded], r[bounded]
+    # column by column: 10^6 spheres' rows in a few ms (a masked (M, 3) copy took 0.17 s)
+    lo = np.array([np.min(rows[:, j] - r) for j in (1, 2, 3)])
+    hi = np.array([np.max(rows[:, j] + r) for j in (1, 2, 3)])
+    return _rounded_centre((lo + hi) / 2, float(np.max(hi - lo)) / 2)
+
+
+def _mesh_centre(obj: Geometry, bounds: WorldBounds, shifted: bool) -> np.ndarray | None:
+    """The point a mesh's faces are stored relative to (see FAR), or None (as given): its
+    bounding sphere's centre (object space) where that lies far out, else the origin where
+    the scene is shifted and the mesh has no transform (its row needs one for the shift to
+    move it, _shift_records)."""
+    c, r = _object_bound(obj, bounds.meshes)
+    if not (shifted and obj.transform is None):
+        return _rounded_centre(np.asarray(c, float), float(r), FAR_MESH)
+    centre = _rounded_centre(np.asarray(c, float), float(r))
+    return np.zeros(3) if centre is None else centre
+
+
+def _stored_from_world(transform: np.ndarray | None, centre: np.ndarray | None) -> np.ndarray:
+    """The 3x4 object_from_world of a mesh whose faces are stored relative to ``centre``."""
+    m = np.eye(4) if transform is None else np.linalg.inv(transform)
+    if centre is not None:
+        m[:3, 3] -= centre
+    return m[:3, :].reshape(12)
+
+
+def _shift_records(obj_i: np.ndarray, obj_r: np.ndarray, shift: np.ndarray) -> None:
+    """The rows of a scene moved by −shift: what each kernel reads as world positions (a
+    transform's translation, the reference point of an untransformed shape, a plane's world
+    offset, an unbounded shape's point, the world bounding sphere)."""
+    kind, xf = obj_i[:, 0], (obj_i[:, 1] & FLAG_TRANSFORM) != 0
+    m = obj_r[xf, :12].reshape(-1, 3, 4)
+    m[:, :, 3] += m[:, :, :3] @ shift  # object = A·(world − shift + shift) + t
+    obj_r[xf, :12] = m.reshape(-1, 12)
+    inf = (kind == TYPE_IDS["infinite_cylinder"]) | (kind == TYPE_IDS["infinite_cone"])
+    plane = kind == TYPE_IDS["plane"]
+    assert not np.any(~xf & (kind == TYPE_IDS["mesh"])), "a shifted mesh has a frame"
+    ref = ~xf & ~inf & ~plane & (kind != TYPE_IDS["mesh"])
+    obj_r[ref, 12:15] -= shift
+    obj_r[~xf & inf, PRM + 4:PRM + 7] -= shift
+    obj_r[plane, PRM + 7] -= obj_r[plane, PRM + 4:PRM + 7] @ shift  # n'·p = d' in world space
+    bounded = obj_r[:, BOUND + 3] >= 0
+    obj_r[bounded, BOUND:BOUND + 3] -= shift
+    obj_r[bounded, BOUND - 1] = (obj_r[bounded, BOUND + 3] +
+                                 _length(*obj_r[bounded, BOUND:BOUND + 3].T, np.sqrt))
 
 
 def pack(objects: tuple[Geometry, ...], dtype, record_dtype,
-         cache: dict | None = None) -> PackedScene:
+         cache: dict | None = None, bounds: WorldBounds | None = None,
+         recentre: bool = False) -> PackedScene:
     """The device buffers of ``objects`` for ``dtype`` kernels. ``cache`` (the Scene's) keeps
-    each mesh's BVH across scene changes, so that a change rebuilds only what changed."""
+    each mesh's BVH across scene changes, so that a change rebuilds only what changed;
+    ``bounds``: world_bounds(objects), if known. ``recentre``: far scenes and meshes packed
+    relative to their centres (see FAR; the queries do, the renderer does not)."""
     m = len(objects)
+    if bounds is None:
+        bounds = world_bounds(objects)
+    shift = world_shift(bounds) if recentre else None
     obj_i = np.zeros((max(m, 1), 4), np.int32)
     obj_r = np.zeros((max(m, 1), OBJ_REALS))
     obj_r[:, :12] = _IDENTITY
+    obj_r[:m, BOUND - 1:BOUND + 4] = bounds.rows
     triangles = [np.zeros((0, 9))]
     faces_of = [np.zeros(0, np.int32)]
     boxes = [np.zeros((0, 6), dtype)]
     nodes = [np.zeros((0, 2), np.int32)]
     n_tri = n_node = 0
-    placed: dict[int, tuple[int, int]] = {}  # mesh id -> (first face, root node)
-    plain = _pack_plain_spheres(objects, obj_i, obj_r)
+    # mesh id -> (first face, root node, the point its faces are stored relative to)
+    placed: dict[int, tuple[int, int, np.ndarray | None]] = {}
+    plain = bounds.plain
+    ks = np.flatnonzero(plain)
+    obj_i[ks] = [TYPE_IDS["sphere"], 0, 0, 0]
+    obj_r[ks, 12:15] = bounds.centre
+    obj_r[ks, PRM] = bounds.radius
     for k, obj in enumerate(objects):
         if plain[k]:
             continue
@@ -284,23 +406,31 @@ def pack(objects: tuple[Geometry, ...], dtype, record_dtype,
         if obj.transform is not None:
             flags |= FLAG_TRANSFORM
             obj_r[k, :12] = np.linalg.inv(obj.transform)[:3, :].reshape(12)
-        obj_r[k, BOUND - 1:BOUND + 4] = _world_bound(obj)
         if obj.kind in ("triangle", "mesh") and "instance_of" in obj.params:
             # the source mesh's faces and BVH (it comes earlier: its id is lower)
-            obj_i[k] = [TYPE_IDS["mesh"], flags, *placed[obj.params["instance_of"]]]
+            first, root, centre = placed[obj.params["instance_of"]]
+            if centre is not None:
+                flags |= FLAG_TRANSFORM
+                obj_r[k, :12] = _stored_from_world(obj.transform, centre)
+            obj_i[k] = [TYPE_IDS["mesh"], flags, first, root]
             continue
         if obj.kind in ("triangle", "mesh"):
             v, f = obj.params["vertices"], obj.params["faces"]
-            key = (id(obj), np.dtype(dtype).str)
+            centre = _mesh_centre(obj, bounds, shift is not None) if recentre else None
+            key = (id(obj), np.dtype(dtype).str, None if centre is None else centre.tobytes())
             hit = cache.get(key) if cache is not None else None
             if hit is not None and hit[0] is obj:
                 tri, face_ids, box, node = hit[1]
             else:
-                tri, face_ids, box, node = _mesh_bvh(v[f], np.dtype(dtype).type)
+                stored = v if centre is None else v - centre
+                tri, face_ids, box, node = _mesh_bvh(stored[f], np.dtype(dtype).type)
                 if cache is not None:
                     cache[key] = (obj, (tri, face_ids, box, node))
+            if centre is not None:
+                flags |= FLAG_TRANSFORM
+                obj_r[k, :12] = _stored_from_world(obj.transform, centre)
             obj_i[k] = [TYPE_IDS["mesh"], flags, n_tri, n_node]
-            placed[k] = (n_tri, n_node)
+            placed[k] = (n_tri, n_node, centre)
             triangles.append(tri)
             faces_of.append(face_ids)
             boxes.append(box)
@@ -316,6 +446,8 @@ def pack(objects: tuple[Geometry, ...], dtype, record_dtype,
         obj_i[k] = [type_id, flags, 0, 0]
         obj_r[k, 12:15] = ref
         obj_r[k, PRM:PRM + len(prm)] = prm
+    if shift is not None:
+        _shift_records(obj_i[:m], obj_r[:m], shift)
     if m == 1 and not (obj_i[0, 0] == TYPE_IDS["mesh"] and n_tri >= LONE_MESH_EXIT_FACES):
         # one object: its bounding sphere would only add a test to every packet, but for a
         # large mesh, whose rays that miss it skip the walk's set-up (scene.cl,
@@ -335,4 +467,4 @@ def pack(objects: tuple[Geometry, ...], dtype, record_dtype,
                        np.ascontiguousarray(tri_r, dtype=dtype),
                        bvh,
                        np.ascontiguousarray(tri_face, dtype=np.int32),
-                       np.ascontiguousarray(top, dtype=np.int32))
+                       np.ascontiguousarray(top, dtype=np.int32), shift)

@@ -78,12 +78,14 @@ def _remembered(packed: PackedScene, name: str, compute):
     return packed.facts[name]
 
 
-def scene_arguments(scene, dt: np.dtype, cd: ComputeDevice) -> tuple[PackedScene, list]:
+def scene_arguments(scene, dt: np.dtype, cd: ComputeDevice, recentre: bool = False
+                    ) -> tuple[PackedScene, list]:
     """The scene packed for ``dt`` kernels on ``cd`` and its kernel arguments in the order of
-    kernels/scene.cl (obj_i, obj_r, n_obj, tri_r, bvh, tri_face, top)."""
+    kernels/scene.cl (obj_i, obj_r, n_obj, tri_r, bvh, tri_face, top). ``recentre``: relative
+    to Scene.world_shift (the queries, which move their rays' origins by it)."""
     # object records are kept in the kernels' `wide` type (kernels/common/math.h)
     rec_dt = np.dtype(np.float64 if dt == np.float64 or cd.has_fp64 else np.float32)
-    packed = scene._pack(dt, rec_dt)
+    packed = scene._pack(dt, rec_dt, recentre)
     bufs = packed.device_args.get(cd.context)
     if bufs is None:
         bufs = [buffers.input_buffer(cd, a) for a in (packed.obj_i, packed.obj_r)]
@@ -130,7 +132,8 @@ class _Launch:
     def __init__(self, scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
                  reorder: bool = False):
         self.dt, precision = resolve_dtype(dtype)
-        self.batch: RayBatch = ray_batch(rays, origins, directions, tmin, tmax, self.dt)
+        self.batch: RayBatch = ray_batch(rays, origins, directions, tmin, tmax, self.dt,
+                                         scene.world_shift())
         self.out_dt = self.dt  # the results' dtype (the asked one)
         self.n = self.batch.n
         self.order = None
@@ -142,7 +145,7 @@ class _Launch:
             self.dt, precision = resolve_dtype(wider)
             self.batch = widened(self.batch, self.dt)
         self.chunk = _chunk_size(self.cd, chunk_size)
-        packed, self.scene_args = scene_arguments(scene, self.dt, self.cd)
+        packed, self.scene_args = scene_arguments(scene, self.dt, self.cd, recentre=True)
         self.packed = packed
         self.lanes = lanes(self.cd, precision)
         self.programs = {}

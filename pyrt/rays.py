@@ -69,21 +69,35 @@ def _window(name: str, value, shape: tuple[int, ...], dtype) -> Source:
     return Source(np.ascontiguousarray(full.reshape(-1)), 1, 0)
 
 
-def ray_batch(rays, origins, directions, tmin, tmax, dtype) -> RayBatch:
-    """Validate and pack the ray arguments (see Scene.cast_rays)."""
+def _shifted(arr: np.ndarray, shift: np.ndarray | None, dtype, columns=slice(None)):
+    """``arr`` (float64 or narrower) in ``dtype``, its ``columns`` of the last axis less
+    ``shift``, computed in float64 and rounded once (Scene.world_shift)."""
+    if shift is None:
+        return arr.astype(dtype, copy=False)
+    out = arr.astype(np.float64)  # a copy: the caller's array is left alone
+    out[..., columns] -= shift
+    return out.astype(dtype, copy=False)
+
+
+def ray_batch(rays, origins, directions, tmin, tmax, dtype,
+              shift: np.ndarray | None = None) -> RayBatch:
+    """Validate and pack the ray arguments (see Scene.cast_rays); origins less ``shift``
+    (the scene's world_shift), in float64."""
+    wide = dtype if shift is None else np.float64
     if rays is not None:
         if origins is not None or directions is not None:
             raise ValueError("pass either rays or origins and directions, not both")
-        r = _numeric("rays", rays, dtype)
+        r = _numeric("rays", rays, wide)
         if r.ndim < 1 or r.shape[-1] != 6:
             raise ValueError(f"rays must have shape (..., 6), got {r.shape}")
         shape = r.shape[:-1]
+        r = _shifted(r, shift, dtype, slice(0, 3))
         rows = np.ascontiguousarray(r.reshape(-1, 6))
         o_src, d_src = Source(rows, 2, 0), Source(rows, 2, 1)
     else:
         if origins is None or directions is None:
             raise ValueError("pass rays of shape (..., 6), or both origins and directions")
-        o = _numeric("origins", origins, dtype)
+        o = _numeric("origins", origins, wide)
         d = _numeric("directions", directions, dtype)
         for name, arr in (("origins", o), ("directions", d)):
             if arr.ndim < 1 or arr.shape[-1] != 3:
@@ -93,6 +107,7 @@ def ray_batch(rays, origins, directions, tmin, tmax, dtype) -> RayBatch:
         except ValueError:
             raise ValueError(f"origins {o.shape} and directions {d.shape} do not broadcast "
                              "together") from None
+        o = _shifted(o, shift, dtype)
         o_src, d_src = _vectors("origins", o, shape), _vectors("directions", d, shape)
     n = math.prod(shape)
     return RayBatch(shape, n, o_src, d_src, _window("tmin", tmin, shape, dtype),

@@ -267,17 +267,41 @@ class Scene:
             self._packed[key] = needs_float64(self._objects)
         return self._packed[key]
 
-    def _pack(self, dtype: np.dtype, record_dtype: np.dtype):
+    def _pack(self, dtype: np.dtype, record_dtype: np.dtype, recentre: bool = True):
         """The device buffers for ``dtype`` kernels with ``record_dtype`` object records,
-        built once per scene version (each mesh's BVH kept across versions)."""
+        built once per scene version (each mesh's BVH kept across versions). ``recentre``:
+        a scene far from the origin packed relative to its centre (pack.FAR; the queries),
+        or as it is (the renderer, whose camera is not moved)."""
         from .pack import pack
 
-        key = (self._version, dtype.str, record_dtype.str)
+        key = (self._version, dtype.str, record_dtype.str, recentre)
         packed = self._packed.get(key)
         if packed is None:
-            packed = pack(self.objects, dtype, record_dtype, self._bvh_cache)
+            packed = pack(self.objects, dtype, record_dtype, self._bvh_cache,
+                          self._world_bounds(), recentre)
             self._packed[key] = packed
         return packed
+
+    def _world_bounds(self):
+        """Every object's world bounding sphere (pack.world_bounds), once per version."""
+        from .pack import world_bounds
+
+        key = (self._version, "world_bounds")
+        if key not in self._packed:
+            self._packed[key] = world_bounds(self.objects)
+        return self._packed[key]
+
+    def world_shift(self) -> np.ndarray | None:
+        """The point queries trace this scene relative to, or None for the origin: where the
+        bounded objects' centre lies farther from the origin than 8 times their extent (UTM or
+        geodetic coordinates), each query subtracts it from the rays' origins in float64 before
+        rounding them to the query's precision, and the scene is stored relative to it; t,
+        ids, normals and uvs are the same as in world coordinates. A power-of-two multiple
+        near the centre, once per scene version."""
+        from .pack import world_shift
+
+        shift = world_shift(self._world_bounds())  # once per version
+        return None if shift is None else shift.copy()
 
     # -- queries -------------------------------------------------------------------------------
     def cast_rays(self, rays=None, *, origins=None, directions=None, tmin=0.0, tmax=np.inf,
