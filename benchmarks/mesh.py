@@ -6,7 +6,8 @@ the image they are, (1024, 1024, 3) (so its packets are tiles of 4x4 or 4x2 pixe
 for comparison; the peers get the same rays flat; pyrt and the peers timed in turns, medians of
 7 rounds, and each peer's ratio also round by round (median, least and largest). Then 2^18
 random rays (origins in [−2, 2]³, random directions) at each mesh, closest hit and occlusion
-against the same peers. Build: ``pyrt.bvh.build`` alone and the whole first
+against the same peers. Build: ``pyrt.pack._mesh_bvh`` (float32: the gather of the
+faces, the SAH BVH, its boxes widened, the faces reordered) alone and the whole first
 query (packing and BVH). Closest hit: ``cast_rays(surface=False)`` (t and ids) and every output,
 against Open3D's ``RaycastingScene.cast_rays`` (open3d-cpu; it needs Debian's libusb-1.0-0),
 embreex (one thread, ``rtcIntersect1`` in a loop) and Mitsuba 3's ``llvm_ad_rgb``
@@ -22,7 +23,7 @@ import time
 import numpy as np
 
 import pyrt
-from pyrt import bvh
+from pyrt import pack
 from pyrt.timing import median_seconds
 
 from .intersect import interleaved_rates, interleaved_times
@@ -126,7 +127,10 @@ def main(argv=None) -> None:
     for sub in ((6,) if args.quick else (6, 8)):
         mesh = trimesh.creation.icosphere(subdivisions=sub)
         v, f = np.asarray(mesh.vertices), np.asarray(mesh.faces)
-        t_build = median_seconds(lambda v=v, f=f: bvh.build(v[f]), 3)
+        # the build a float32 query runs: vertices and faces in, the kernels' nodes and
+        # reordered faces out (until session 22, bvh.build(v[f]), whose float64 gather alone
+        # took 0.07-0.11 s of sub 8's time and which queries no longer do)
+        t_build = median_seconds(lambda v=v, f=f: pack._mesh_bvh(v, f, np.float32), 3)
         scene = pyrt.Scene()
         scene.add_mesh(v, f)
         t0 = time.perf_counter()

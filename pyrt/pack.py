@@ -189,23 +189,25 @@ def _world_plane(prm: list[float], object_from_world: np.ndarray) -> list[float]
     return [*(a.T @ n), d - float(n @ t)]
 
 
-def _mesh_bvh(tri: np.ndarray, dtype) -> tuple[np.ndarray, np.ndarray, np.ndarray,
-                                              np.ndarray]:
+def _mesh_bvh(vertices: np.ndarray, faces: np.ndarray, dtype
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(faces reordered (F, 9) real, their original indices, node boxes (N, 6) real, nodes)
-    for one mesh's triangles (F, 3, 3) float64. Boxes are taken over the vertices as rounded to
-    the kernel's precision, then widened outward by a few ulps of their magnitude, so that a
-    box never excludes a point its triangles reach."""
-    if len(tri) == 0:  # one empty leaf whose box no ray meets
+    for one mesh, vertices (V, 3) float64 and faces (F, 3). Boxes are taken over the vertices as
+    rounded to the kernel's precision, then widened outward by a few ulps of their magnitude,
+    so that a box never excludes a point its triangles reach."""
+    if len(faces) == 0:  # one empty leaf whose box no ray meets
         empty = np.array([[np.inf] * 3 + [-np.inf] * 3], dtype)
         return np.zeros((0, 9)), np.zeros(0, np.int32), empty, np.zeros((1, 2), np.int32)
-    rounded = tri.astype(dtype)
+    # rounded before the gather, by np.take (the same reals; 1.3M faces' float64 corners by
+    # fancy indexing cost 0.1 s, np.take on float32 0.02 s)
+    rounded = np.take(vertices.astype(dtype), faces, axis=0)
     tree = bvh_build.build(rounded)
     if tree.depth > bvh_build.MAX_DEPTH:
         raise ValueError(f"the mesh's BVH is {tree.depth} levels deep (the kernels' stack holds "
                          f"{bvh_build.MAX_DEPTH}): the mesh is too degenerate")
     box = _widen(tree.box[:, :3], tree.box[:, 3:], dtype)
-    faces = rounded.reshape(-1, 9)[tree.order]
-    return faces, tree.order.astype(np.int32), box, tree.node
+    ordered = np.take(rounded.reshape(-1, 9), tree.order, axis=0)
+    return ordered, tree.order.astype(np.int32), box, tree.node
 
 
 def _widen(lo: np.ndarray, hi: np.ndarray, dtype) -> np.ndarray:
@@ -423,7 +425,7 @@ def pack(objects: tuple[Geometry, ...], dtype, record_dtype,
                 tri, face_ids, box, node = hit[1]
             else:
                 stored = v if centre is None else v - centre
-                tri, face_ids, box, node = _mesh_bvh(stored[f], np.dtype(dtype).type)
+                tri, face_ids, box, node = _mesh_bvh(stored, f, np.dtype(dtype).type)
                 if cache is not None:
                     cache[key] = (obj, (tri, face_ids, box, node))
             if centre is not None:
