@@ -8,7 +8,8 @@ built top-down one whole level at a time.
   device) bins the box centres of each node of a level along their longest axis, picks the
   cheapest bin boundary and partitions the node's items in place. A node of up to
   ``LEAF_SIZE`` items stays a leaf unless splitting it costs less, counting a node visit as
-  ``SAH_NODE_COST`` face tests.
+  ``SAH_NODE_COST`` face tests; in trees of more than ``SMALL_SPLITS_MAX`` items it stays a
+  leaf.
 * ``"morton"`` (where no CPU OpenCL device exists): a linear BVH (Lauterbach et al. 2009,
   Karras 2012): items sorted along a 63-bit Morton curve of their centres; each node splits
   its range where the highest differing bit of the range's first and last codes flips (found
@@ -41,6 +42,12 @@ MAX_DEPTH = 127  # the traversal stack (kernels/triangle.cl, PYRT_BVH_STACK) hol
 # a camera packet's walk pays here, about 70 instructions for the pair against 120 a face; 4
 # made the closest hits of icospheres of 82k and 1.3M faces fastest (against 1 and 8).
 SAH_NODE_COST = 4.0
+# Trees of more items than this do not try to split their nodes of up to leaf_size items: on
+# the 1.3M-face icosphere those tries took 0.15-0.2 s of a 1.1 s build (the last levels, 10^5
+# nodes each), for 1.5 % more nodes and walks no faster (camera and random rays, sub 6 and 8,
+# one-process A/B, session 22). Smaller meshes keep them (two far clusters of faces in one
+# small node become two leaves).
+SMALL_SPLITS_MAX = 1 << 16
 # Below this depth SAH splits give way to middle splits: a pathological mesh (ever more
 # lopsided splits) cannot outgrow the kernels' stack.
 SAH_MAX_DEPTH = 64
@@ -179,8 +186,9 @@ def _sah_levels(lo: np.ndarray, hi: np.ndarray, leaf_size: int):
     while True:
         count = stop - start
         # nodes of one item are leaves; the kernel splits the others (and each of them of at
-        # most leaf_size items stays a leaf unless the split costs less than its face tests)
-        todo = np.flatnonzero(count > 1)
+        # most leaf_size items stays a leaf unless the split costs less than its face tests;
+        # in a large tree, those stay leaves untried)
+        todo = np.flatnonzero(count > (1 if n <= SMALL_SPLITS_MAX else leaf_size))
         inner = np.zeros(len(start), bool)
         if len(todo):
             middle = np.full(len(todo), len(levels) >= SAH_MAX_DEPTH, np.uint8)

@@ -101,6 +101,30 @@ def test_sah_trees_cost_less_than_morton_trees():
     assert sah.depth < morton.depth
 
 
+def test_large_sah_trees_leave_small_nodes_unsplit():
+    """Above bvh.SMALL_SPLITS_MAX items, every node of up to LEAF_SIZE items is a leaf and
+    every inner node holds more (the two far clusters below, repeated across a big soup, stay
+    one leaf each); the same clusters in a small mesh are split."""
+    small = np.array([[0, 0, 0], [0.1, 0, 0], [0, 0.1, 0.1]], float)
+    pair = np.concatenate([np.broadcast_to(small, (4, 3, 3)),
+                           np.broadcast_to(small + [5, 0, 0], (4, 3, 3))])
+    n = 8193
+    assert 8 * n > bvh.SMALL_SPLITS_MAX
+    places = np.random.default_rng(4).uniform(-1e4, 1e4, (n, 3))
+    tri = (pair[None] + places[:, None, None, :]).reshape(-1, 3, 3)
+    tree = bvh.build(tri)
+    check_structure(tree, tri)
+    inner = tree.node[:, 1] > 0
+    size = np.zeros(len(tree.node), np.int64)  # items under each node, leaves up
+    size[~inner] = -tree.node[~inner, 1]
+    for _ in range(tree.depth):
+        size[inner] = size[tree.node[inner, 0]] + size[tree.node[inner, 1]]
+    assert size[inner].min() > bvh.LEAF_SIZE
+    few = bvh.build(tri[:8 * 64])
+    leaf = few.node[:, 1] <= 0
+    assert np.median(-few.node[leaf, 1]) == 4  # the small mesh's pairs split in two
+
+
 def test_sah_splits_a_small_node_only_where_it_pays():
     """A node of at most LEAF_SIZE faces becomes two leaves when its faces form two far
     clusters (split cost 4 + about 0, against 8 face tests), and stays one leaf when they
