@@ -182,3 +182,24 @@ def test_far_scene_changes_rebuild():
     fresh = pack.pack(whole.objects, np.dtype(np.float32), np.dtype(np.float64),
                       recentre=True)
     np.testing.assert_array_equal(fresh.shift, whole.world_shift())
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_mesh_far_from_its_own_origin(dtype):
+    """A mesh whose vertices lie 1e6 out, brought to the world's origin by its transform (the
+    scene itself is not shifted), answers as the same mesh given at the origin: its faces are
+    stored relative to their own centre (before, float32 rounded its vertices to 1/16)."""
+    v, f = icosphere(3)
+    v = dyadic(v * 3)
+    plain, moved = pyrt.Scene(), pyrt.Scene()
+    plain.add_mesh(v, f, transform=pm.povray_translate([0.0, 0, 0]))
+    mesh = moved.add_mesh(v + C, f, transform=pm.povray_translate(-C))
+    plain.add_instance(0, pm.povray_translate([0, 0, 8.0]))
+    moved.add_instance(mesh, pm.povray_translate(-C + [0, 0, 8.0]))
+    assert moved.world_shift() is None
+    o, d = rays(3000, seed=9, spread=4.0)
+    a = plain.cast_rays(origins=o, directions=d, dtype=dtype)
+    b = moved.cast_rays(origins=o, directions=d, dtype=dtype)
+    assert a.hit.sum() > 1000
+    for key in a:
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
