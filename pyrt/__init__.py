@@ -19,6 +19,7 @@ from .errors import (
 from .hits import Hits, Intersections
 from .renderer import RenderResult, render
 from .scene import Scene
+from .spawn import offset_ray_origins
 from .scenefile import (
     Camera,
     Finish,
@@ -57,6 +58,7 @@ __all__ = [
     "__version__",
     "get_device",
     "math",
+    "offset_ray_origins",
     "transform_directions_cl",
     "transform_normals_cl",
     "transform_points_cl",
