@@ -19,7 +19,6 @@ from .errors import (
 from .hits import Hits, Intersections
 from .renderer import RenderResult, render
 from .scene import Scene
-from .spawn import offset_ray_origins
 from .scenefile import (
     Camera,
     Finish,
@@ -31,6 +30,7 @@ from .scenefile import (
     load_scene,
     save_scene,
 )
+from .spawn import offset_ray_origins
 from .transform_kernel import transform_directions_cl, transform_normals_cl, transform_points_cl
 
 __all__ = [

@@ -11,12 +11,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from test_bvh import icosphere
 
 import pyrt
 import pyrt.math as pm
 from pyrt import pack
 from pyrt import reference as ref
-from test_bvh import icosphere
 
 C = np.array([2.0 ** 20, -(2.0 ** 19), 3 * 2.0 ** 18])  # about 1e6 from the origin
 GRID = 2.0 ** -20

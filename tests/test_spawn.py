@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from test_bvh import icosphere
 
 import pyrt
 import pyrt.math as pm
-from test_bvh import icosphere
 
 OFFSET = np.array([1024.0, -512.0, 768.0])
 
