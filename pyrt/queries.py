@@ -78,14 +78,13 @@ def _remembered(packed: PackedScene, name: str, compute):
     return packed.facts[name]
 
 
-def scene_arguments(scene, dt: np.dtype, cd: ComputeDevice, recentre: bool = False
-                    ) -> tuple[PackedScene, list]:
+def scene_arguments(scene, dt: np.dtype, cd: ComputeDevice) -> tuple[PackedScene, list]:
     """The scene packed for ``dt`` kernels on ``cd`` and its kernel arguments in the order of
-    kernels/scene.cl (obj_i, obj_r, n_obj, tri_r, bvh, tri_face, top). ``recentre``: relative
-    to Scene.world_shift (the queries, which move their rays' origins by it)."""
+    kernels/scene.cl (obj_i, obj_r, n_obj, tri_r, bvh, tri_face, top), relative to
+    Scene.world_shift (the caller moves its rays, camera and lights by it)."""
     # object records are kept in the kernels' `wide` type (kernels/common/math.h)
     rec_dt = np.dtype(np.float64 if dt == np.float64 or cd.has_fp64 else np.float32)
-    packed = scene._pack(dt, rec_dt, recentre)
+    packed = scene._pack(dt, rec_dt)
     bufs = packed.device_args.get(cd.context)
     if bufs is None:
         bufs = [buffers.input_buffer(cd, a) for a in (packed.obj_i, packed.obj_r)]
@@ -145,7 +144,7 @@ class _Launch:
             self.dt, precision = resolve_dtype(wider)
             self.batch = widened(self.batch, self.dt)
         self.chunk = _chunk_size(self.cd, chunk_size)
-        packed, self.scene_args = scene_arguments(scene, self.dt, self.cd, recentre=True)
+        packed, self.scene_args = scene_arguments(scene, self.dt, self.cd)
         self.packed = packed
         self.lanes = lanes(self.cd, precision)
         self.programs = {}

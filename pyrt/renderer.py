@@ -154,8 +154,11 @@ class Renderer:
                                  *np.broadcast_to(np.asarray(r.background, np.float64), 3),
                                  r.adc_bailout], F32)
         self.lights = desc.lights
-        self.light_pos = np.array([li.location for li in self.lights] or [(0, 0, 0)],
-                                  self.dt).reshape(-1)
+        # a scene far from the origin is traced relative to its centre (Scene.world_shift):
+        # the camera and the lights move with it, in float64, before rounding
+        self.shift = self.scene.world_shift()
+        self.light_pos = np.array([self._local(li.location) for li in self.lights]
+                                  or [(0, 0, 0)], self.dt).reshape(-1)
         self.light_par = np.array([(*li.color, li.fade_distance, li.fade_power,
                                     float(li.shadowless)) for li in self.lights]
                                   or [(0,) * 6], F32).reshape(-1)
@@ -163,6 +166,11 @@ class Renderer:
         self._program = None
         self._spares: dict[str, np.ndarray] = {}
         self._spares_lock = threading.Lock()
+
+    def _local(self, point) -> np.ndarray:
+        """A world point in the coordinates the kernels trace in (less world_shift)."""
+        p = np.asarray(point, np.float64)
+        return p if self.shift is None else p - self.shift
 
     def _output(self, key: str, shape, dtype) -> np.ndarray:
         """An uninitialised output array: the last render's ``key`` array when nothing else
@@ -210,7 +218,8 @@ class Renderer:
         start = time.perf_counter()
         packed, scene_args = scene_arguments(self.scene, self.dt, cd)
         # the camera frame in the kernels' wide type, as the object records
-        packed_frame = np.concatenate([frame.location, frame.direction, frame.right, frame.up])
+        packed_frame = np.concatenate([self._local(frame.location), frame.direction,
+                                       frame.right, frame.up])
         setup = [
             buffers.input_buffer(cd, np.ascontiguousarray(packed_frame, packed.obj_r.dtype)),
             np.int32(frame.orthographic), np.uint32(w), np.uint32(h)]

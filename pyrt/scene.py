@@ -270,8 +270,8 @@ class Scene:
     def _pack(self, dtype: np.dtype, record_dtype: np.dtype, recentre: bool = True):
         """The device buffers for ``dtype`` kernels with ``record_dtype`` object records,
         built once per scene version (each mesh's BVH kept across versions). ``recentre``:
-        a scene far from the origin packed relative to its centre (pack.FAR; the queries),
-        or as it is (the renderer, whose camera is not moved)."""
+        a scene far from the origin packed relative to its centre (pack.FAR; what the
+        queries and the renderer trace), or as it is (for comparisons)."""
         from .pack import pack
 
         key = (self._version, dtype.str, record_dtype.str, recentre)

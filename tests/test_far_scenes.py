@@ -203,3 +203,86 @@ def test_mesh_far_from_its_own_origin(dtype):
     assert a.hit.sum() > 1000
     for key in a:
         np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+
+
+def far_scene_text(offset) -> str:
+    """A scene file of every kind of object, every coordinate dyadic, moved by ``offset``."""
+    def at(*p):
+        return "[" + ", ".join(repr(float(a + b)) for a, b in zip(p, offset)) + "]"
+    return f"""
+[camera]
+location = {at(0, 2, -8)}
+look_at = {at(0, 0.5, 0)}
+angle = 50
+[render]
+width = 96
+height = 72
+max_trace_level = 4
+[[light]]
+location = {at(5, 8, -6)}
+[[light]]
+location = {at(-6, 4, -2)}
+color = [0.4, 0.4, 0.5]
+[[object]]
+type = "plane"
+normal = [0, 1, 0]
+distance = {float(offset[1])!r}
+finish = {{ reflection = 0.25 }}
+[[object]]
+type = "sphere"
+center = {at(0, 1, 0)}
+radius = 1
+finish = {{ phong = 0.8, reflection = 0.3 }}
+[[object]]
+type = "box"
+corner1 = {at(-3.5, 0, -0.5)}
+corner2 = {at(-2.5, 1, 0.5)}
+[[object]]
+type = "cylinder"
+base = {at(2.5, 0, 0)}
+cap = {at(2.5, 2, 0)}
+radius = 0.25
+[[object]]
+type = "cone"
+base = {at(1, 0, -2)}
+base_radius = 0.5
+cap = {at(1, 1.5, -2)}
+cap_radius = 0
+[[object]]
+type = "disc"
+center = {at(-1.5, 0.015625, -2)}
+normal = [0, 1, 0]
+radius = 0.75
+hole_radius = 0.25
+[[object]]
+type = "torus"
+major_radius = 0.75
+minor_radius = 0.25
+transform = [ {{ translate = {at(-1, 1, 2)} }} ]
+[[object]]
+type = "triangle"
+a = {at(2, 0, 2)}
+b = {at(3.5, 0, 2.5)}
+c = {at(2.5, 2, 3)}
+[[object]]
+type = "mesh"
+vertices = [{at(-0.5, 0, -0.5)}, {at(0.5, 0, -0.5)}, {at(0.5, 0, 0.5)}, {at(-0.5, 0, 0.5)}, {at(0, 1, 0)}]
+faces = [[0, 4, 1], [1, 4, 2], [2, 4, 3], [3, 4, 0], [0, 1, 2], [0, 2, 3]]
+transform = [ {{ translate = [-4.0, 0, 3.0] }} ]
+"""
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_far_scene_renders_as_at_the_origin(dtype):
+    """pyrt render of a scene file moved 1e6 out: the camera and the lights move with the
+    scene's world_shift, and the image is the one at the origin, bit for bit (before, the
+    float32 render rounded the camera to 1/16)."""
+    from pyrt.scenefile import parse_scene
+
+    near = pyrt.render(parse_scene(far_scene_text(np.zeros(3))), dtype=dtype)
+    far_desc = parse_scene(far_scene_text(C))
+    np.testing.assert_array_equal(far_desc.build().world_shift(), C)
+    far = pyrt.render(far_desc, dtype=dtype)
+    assert len(np.unique(near.geometry_id)) == 10  # every object and the background
+    for key in ("beauty", "alpha", "distance", "normal", "geometry_id", "primitive_id"):
+        np.testing.assert_array_equal(getattr(near, key), getattr(far, key), err_msg=key)
