@@ -14,6 +14,7 @@
  *                     direction likewise (stride 0 broadcasts one vector to every ray; an
  *                     (N, 6) ray array is read with stride 2 and offsets 0 and 1)
  *   t_min, t_max      reals at i·tmin_stride, i·tmax_stride (stride 0: one scalar)
+ *   ray_shift         3 wides subtracted from every origin (0 but for far scenes, pack.py)
  *   obj_i             (m, 4) int: type, flags, first triangle, triangle count
  *   obj_r             (m, PYRT_OBJ_REALS): object_from_world (12, identity when none), the
  *                     reference point (3, object space), then the shape's parameters, and
@@ -83,7 +84,7 @@
     __global const int *obj_i, __global const wide *obj_r, const int n_obj,                  \
     __global const real *tri_r, __global const real *bvh,                                   \
     __global const int *tri_face, __global const int *top, const uint tile_w,               \
-    const ulong n_rays
+    const ulong n_rays, __global const wide *ray_shift
 
 /* Ray index of lane l of work-item w, clamped to the last ray so that padding lanes read valid
  * memory (their results are never stored). */
@@ -124,7 +125,7 @@ PYRT_FN size_t pyrt_lane_offset(uint l, uint tile_w)
 
 #define PYRT_LOAD_RAYS(w)                                                                   \
     pyrt_load_rays((w), n_rays, tile_w, ray_o, o_stride, o_offset, ray_d, d_stride, d_offset, \
-                   t_min_buf, tmin_stride, t_max_buf, tmax_stride)
+                   t_min_buf, tmin_stride, t_max_buf, tmax_stride, ray_shift)
 
 /* One 3-vector per lane from a packed (N, 3) array read with a row stride (0: the same row
  * for every ray) and a row offset. */
@@ -177,10 +178,16 @@ PYRT_FN pyrt_ray pyrt_load_rays(size_t w, ulong n_rays, uint tile_w, __global co
                                 uint o_stride, uint o_offset, __global const real *ray_d,
                                 uint d_stride, uint d_offset, __global const real *t_min_buf,
                                 uint tmin_stride, __global const real *t_max_buf,
-                                uint tmax_stride)
+                                uint tmax_stride, __global const wide *ray_shift)
 {
     pyrt_ray r;
     r.o = pyrt_load_rows(w, n_rays, tile_w, ray_o, o_stride, o_offset);
+    /* a scene far from the origin is stored relative to ray_shift (pyrt/pack.py, world_shift):
+     * origins given in the query's precision are moved here, in wide, and rounded once, the
+     * numbers the host's float64 gives (it moves the others itself and passes 0 here) */
+    wide sx = ray_shift[0], sy = ray_shift[1], sz = ray_shift[2];
+    if (sx != (wide)0 || sy != (wide)0 || sz != (wide)0)
+        r.o = v3_of(w3_sub(w3_of(r.o), w3((widev)sx, (widev)sy, (widev)sz)));
     r.d = pyrt_load_rows(w, n_rays, tile_w, ray_d, d_stride, d_offset);
     r.t_min = pyrt_load_reals(w, n_rays, tile_w, t_min_buf, tmin_stride);
     r.t_max = pyrt_load_reals(w, n_rays, tile_w, t_max_buf, tmax_stride);

@@ -133,4 +133,4 @@ def permuted(batch: RayBatch, order: np.ndarray) -> RayBatch:
         return src if src.stride == 0 else Source(np.ascontiguousarray(src.rows[order]), 1, 0)
 
     return RayBatch(batch.shape, batch.n, vectors(batch.origins), vectors(batch.directions),
-                    window(batch.tmin), window(batch.tmax))
+                    window(batch.tmin), window(batch.tmax), batch.shift)

@@ -264,8 +264,8 @@ class WorldBounds:
     plain: np.ndarray     # (M,) bool: spheres without a transform
     centre: np.ndarray    # (P, 3) their centres
     radius: np.ndarray    # (P,) their radii
-    meshes: dict          # each mesh's object-space bound, by its arrays (instances share),
-                          # and under "shift" world_shift's answer
+    meshes: dict          # each mesh's object-space bound, by its arrays (instances share)
+    shift: list = field(default_factory=list)  # world_shift's answer, once known
 
 
 def world_bounds(objects: tuple[Geometry, ...]) -> WorldBounds:
@@ -294,7 +294,7 @@ def world_bounds(objects: tuple[Geometry, ...]) -> WorldBounds:
 # vertices relative to its own centre where that lies FAR of its extents out (else as they
 # are, given a frame the shift can move); so does a mesh FAR_MESH of its extents out in any
 # scene (one far part in a scene near the origin: its rays' rounding is then small).
-FAR = 8.0
+FAR = 32.0
 FAR_MESH = 1024.0
 
 
@@ -315,9 +315,9 @@ def _rounded_centre(centre: np.ndarray, extent: float, far: float = FAR
 def world_shift(bounds: WorldBounds) -> np.ndarray | None:
     """The point a scene is packed relative to (see FAR), from its bounded objects' box, or
     None; computed once per WorldBounds (queries ask for it every call)."""
-    if "shift" not in bounds.meshes:  # the memo dict carries it (its other keys are tuples)
-        bounds.meshes["shift"] = _box_centre(bounds.rows)
-    return bounds.meshes["shift"]
+    if not bounds.shift:
+        bounds.shift.append(_box_centre(bounds.rows))
+    return bounds.shift[0]
 
 
 def _box_centre(rows: np.ndarray) -> np.ndarray | None:
@@ -380,7 +380,7 @@ def pack(objects: tuple[Geometry, ...], dtype, record_dtype,
     """The device buffers of ``objects`` for ``dtype`` kernels. ``cache`` (the Scene's) keeps
     each mesh's BVH across scene changes, so that a change rebuilds only what changed;
     ``bounds``: world_bounds(objects), if known. ``recentre``: far scenes and meshes packed
-    relative to their centres (see FAR; the queries do, the renderer does not)."""
+    relative to their centres (see FAR: what the queries and the renderer trace)."""
     m = len(objects)
     if bounds is None:
         bounds = world_bounds(objects)

@@ -146,6 +146,11 @@ class _Launch:
         self.chunk = _chunk_size(self.cd, chunk_size)
         packed, self.scene_args = scene_arguments(scene, self.dt, self.cd)
         self.packed = packed
+        # what the kernels subtract from the origins (rays.py: those not moved here already)
+        self._shift = np.zeros(3, packed.obj_r.dtype)
+        if self.batch.shift is not None:
+            self._shift[:] = self.batch.shift
+        self.shift_buf = buffers.input_buffer(self.cd, self._shift)
         self.lanes = lanes(self.cd, precision)
         self.programs = {}
         self.precision = precision
@@ -223,7 +228,7 @@ class _Launch:
                      np.uint32(src.offset)]
         for src in (b.tmin, b.tmax):
             args += [buffers.input_buffer(self.cd, src.chunk(start, stop)), np.uint32(src.stride)]
-        args += [*self.scene_args, np.uint32(tile_w), np.uint64(stop - start)]
+        args += [*self.scene_args, np.uint32(tile_w), np.uint64(stop - start), self.shift_buf]
         return args
 
     def run(self, name: str, start: int, stop: int, outputs: list[np.ndarray], extra=(),

@@ -30,9 +30,12 @@ class RayBatch:
     directions: Source
     tmin: Source
     tmax: Source
+    # what the kernels still subtract from the origins (Scene.world_shift), None: nothing
+    shift: np.ndarray | None = None
 
 
 def _numeric(name: str, value, dtype) -> np.ndarray:
+    """``value`` as a real array in ``dtype`` (None: its own dtype, checked)."""
     if isinstance(value, (str, bytes)):
         raise TypeError(f"{name} must be a numeric array, not {type(value).__name__}")
     try:
@@ -41,7 +44,7 @@ def _numeric(name: str, value, dtype) -> np.ndarray:
         raise ValueError(f"{name} must be a rectangular numeric array ({exc})") from exc
     if arr.dtype.kind not in "iuf":  # integers and reals (not bool, complex, object, …)
         raise TypeError(f"{name} must hold real numbers, got dtype {arr.dtype}")
-    return arr.astype(dtype, copy=False)
+    return arr if dtype is None else arr.astype(dtype, copy=False)
 
 
 def _vectors(name: str, arr: np.ndarray, shape: tuple[int, ...]) -> Source:
@@ -69,35 +72,67 @@ def _window(name: str, value, shape: tuple[int, ...], dtype) -> Source:
     return Source(np.ascontiguousarray(full.reshape(-1)), 1, 0)
 
 
-def _shifted(arr: np.ndarray, shift: np.ndarray | None, dtype, columns=slice(None)):
-    """``arr`` (float64 or narrower) in ``dtype``, its ``columns`` of the last axis less
-    ``shift``, computed in float64 and rounded once (Scene.world_shift)."""
+# rows _shifted's float64 buffer holds at a time (it stays in cache: a whole (N, 3) float64
+# copy and its cast cost 14 ms for 2^20 rays, against 6.6 ms for a query of them at a sphere)
+_SHIFT_ROWS = 1 << 14
+
+
+def _exact_in(arr: np.ndarray, dtype) -> bool:
+    """Whether ``arr`` converts to ``dtype`` without rounding (then the kernels move its
+    origins, in wide: the numbers the host's float64 would give, without a pass over them)."""
+    return arr.dtype == dtype or (arr.dtype == np.float32 and np.dtype(dtype) == np.float64)
+
+
+def _shifted(arr: np.ndarray, shift: np.ndarray, dtype, columns=slice(None)) -> np.ndarray:
+    """``arr`` in ``dtype``, its ``columns`` of the last axis less ``shift``, computed in
+    float64 and rounded once (Scene.world_shift): blocks of the flat array less a repeating
+    pattern, through one float64 buffer (2.9 ms for 2^20 rays' origins against 1.8 ms for the
+    plain cast; numpy's loop over a last axis of 3 ran at a third of that speed)."""
+    k = arr.shape[-1]
+    pattern = np.zeros(k)
+    pattern[columns] = shift
+    step = k * _SHIFT_ROWS
+    pattern = np.tile(pattern, _SHIFT_ROWS)
+    flat_in = np.ascontiguousarray(arr).reshape(-1)
+    out = np.empty(arr.shape, dtype)
+    flat_out, tmp = out.reshape(-1), np.empty(step)
+    for i in range(0, len(flat_in), step):
+        j = min(len(flat_in), i + step)
+        np.subtract(flat_in[i:j], pattern[:j - i], out=tmp[:j - i])
+        flat_out[i:j] = tmp[:j - i]
+    return out
+
+
+def _moved(arr: np.ndarray, shift: np.ndarray | None, dtype, columns=slice(None)
+           ) -> tuple[np.ndarray, np.ndarray | None]:
+    """(``arr`` as the kernels read it, the shift they still subtract): origins that round
+    on their way to ``dtype`` are moved here first (in float64), the others by the kernels."""
     if shift is None:
-        return arr.astype(dtype, copy=False)
-    out = arr.astype(np.float64)  # a copy: the caller's array is left alone
-    out[..., columns] -= shift
-    return out.astype(dtype, copy=False)
+        return arr.astype(dtype, copy=False), None
+    if _exact_in(arr, dtype):
+        return arr.astype(dtype, copy=False), shift
+    return _shifted(arr, shift, dtype, columns), None
 
 
 def ray_batch(rays, origins, directions, tmin, tmax, dtype,
               shift: np.ndarray | None = None) -> RayBatch:
     """Validate and pack the ray arguments (see Scene.cast_rays); origins less ``shift``
-    (the scene's world_shift), in float64."""
-    wide = dtype if shift is None else np.float64
+    (the scene's world_shift), as computed in float64 (here or by the kernels)."""
+    as_given = dtype if shift is None else None  # with a shift, _shifted converts
     if rays is not None:
         if origins is not None or directions is not None:
             raise ValueError("pass either rays or origins and directions, not both")
-        r = _numeric("rays", rays, wide)
+        r = _numeric("rays", rays, as_given)
         if r.ndim < 1 or r.shape[-1] != 6:
             raise ValueError(f"rays must have shape (..., 6), got {r.shape}")
         shape = r.shape[:-1]
-        r = _shifted(r, shift, dtype, slice(0, 3))
+        r, left = _moved(r, shift, dtype, slice(0, 3))
         rows = np.ascontiguousarray(r.reshape(-1, 6))
         o_src, d_src = Source(rows, 2, 0), Source(rows, 2, 1)
     else:
         if origins is None or directions is None:
             raise ValueError("pass rays of shape (..., 6), or both origins and directions")
-        o = _numeric("origins", origins, wide)
+        o = _numeric("origins", origins, as_given)
         d = _numeric("directions", directions, dtype)
         for name, arr in (("origins", o), ("directions", d)):
             if arr.ndim < 1 or arr.shape[-1] != 3:
@@ -107,11 +142,11 @@ def ray_batch(rays, origins, directions, tmin, tmax, dtype,
         except ValueError:
             raise ValueError(f"origins {o.shape} and directions {d.shape} do not broadcast "
                              "together") from None
-        o = _shifted(o, shift, dtype)
+        o, left = _moved(o, shift, dtype)
         o_src, d_src = _vectors("origins", o, shape), _vectors("directions", d, shape)
     n = math.prod(shape)
     return RayBatch(shape, n, o_src, d_src, _window("tmin", tmin, shape, dtype),
-                    _window("tmax", tmax, shape, dtype))
+                    _window("tmax", tmax, shape, dtype), left)
 
 
 def widened(batch: RayBatch, dtype) -> RayBatch:
@@ -131,4 +166,4 @@ def widened(batch: RayBatch, dtype) -> RayBatch:
             done[key] = rows.astype(dtype)
         return Source(done[key], src.stride, src.offset)
     return RayBatch(batch.shape, batch.n, wide(batch.origins), wide(batch.directions),
-                    wide(batch.tmin, np.inf), wide(batch.tmax, -np.inf))
+                    wide(batch.tmin, np.inf), wide(batch.tmax, -np.inf), batch.shift)

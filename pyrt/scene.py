@@ -293,7 +293,7 @@ class Scene:
 
     def world_shift(self) -> np.ndarray | None:
         """The point queries trace this scene relative to, or None for the origin: where the
-        bounded objects' centre lies farther from the origin than 8 times their extent (UTM or
+        bounded objects' centre lies farther from the origin than 32 times their extent (UTM or
         geodetic coordinates), each query subtracts it from the rays' origins in float64 before
         rounding them to the query's precision, and the scene is stored relative to it; t,
         ids, normals and uvs are the same as in world coordinates. A power-of-two multiple
