@@ -286,3 +286,23 @@ def test_far_scene_renders_as_at_the_origin(dtype):
     assert len(np.unique(near.geometry_id)) == 10  # every object and the background
     for key in ("beauty", "alpha", "distance", "normal", "geometry_id", "primitive_id"):
         np.testing.assert_array_equal(getattr(near, key), getattr(far, key), err_msg=key)
+
+
+def test_far_scene_in_the_one_lane_build(monkeypatch):
+    """The GPUs' one-ray-per-work-item build (queries.lanes patched to 1) moves the origins as
+    the packet build does: the far scene's answers are the near scene's, both precisions,
+    float32 origins (moved by the kernel) and float64 ones (by the host for float32)."""
+    import pyrt.queries as queries
+
+    monkeypatch.setattr(queries, "lanes", lambda cd, precision="float32": 1)
+    near, far = build(np.zeros(3)), build(C)
+    o, d = rays(1500, seed=12)
+    for dtype in (np.float32, np.float64):
+        a = near.cast_rays(origins=o, directions=d, dtype=dtype)
+        for origins in (o + C, (o + C).astype(np.float32)):
+            if origins.dtype == np.float32:  # compare like with like: the same rounded rays
+                a = near.cast_rays(origins=(origins.astype(np.float64) - C), directions=d,
+                                   dtype=dtype)
+            b = far.cast_rays(origins=origins, directions=d, dtype=dtype)
+            for key in a:
+                np.testing.assert_array_equal(a[key], b[key], err_msg=key)
