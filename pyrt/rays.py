@@ -118,7 +118,7 @@ def ray_batch(rays, origins, directions, tmin, tmax, dtype,
               shift: np.ndarray | None = None) -> RayBatch:
     """Validate and pack the ray arguments (see Scene.cast_rays); origins less ``shift``
     (the scene's world_shift), as computed in float64 (here or by the kernels)."""
-    as_given = dtype if shift is None else None  # with a shift, _shifted converts
+    as_given = dtype if shift is None else None  # with a shift, _moved converts
     if rays is not None:
         if origins is not None or directions is not None:
             raise ValueError("pass either rays or origins and directions, not both")
