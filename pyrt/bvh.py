@@ -108,9 +108,10 @@ def build(triangles: np.ndarray, method: str = "sah") -> BVH:
     """The BVH of ``triangles`` (F, 3, 3) float (F ≥ 1); boxes in float64. ``method``: one of
     ``METHODS`` (the module docstring)."""
     tri = np.asarray(triangles)
-    # elementwise over the 3 vertices: a reduction over the middle axis is 10x slower
-    tri_lo = np.asarray(np.minimum(np.minimum(tri[:, 0], tri[:, 1]), tri[:, 2]), np.float64)
-    tri_hi = np.asarray(np.maximum(np.maximum(tri[:, 0], tri[:, 1]), tri[:, 2]), np.float64)
+    # elementwise over the 3 vertices: a reduction over the middle axis is 10x slower; float32
+    # triangles keep float32 boxes until the tree's own (min and max are exact either way)
+    tri_lo = np.minimum(np.minimum(tri[:, 0], tri[:, 1]), tri[:, 2])
+    tri_hi = np.maximum(np.maximum(tri[:, 0], tri[:, 1]), tri[:, 2])
     return build_boxes(tri_lo, tri_hi, method=method)
 
 
@@ -120,16 +121,21 @@ def build_boxes(lo: np.ndarray, hi: np.ndarray, leaf_size: int = LEAF_SIZE,
     (the module docstring)."""
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, not {method!r}")
-    lo, hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)
+    # float32 boxes stay float32 through the SAH build (half the bytes for its takes and
+    # reductions; the result is the same: min and max round nothing), float64 otherwise
+    keep = np.float32 if np.asarray(lo).dtype == np.float32 == np.asarray(hi).dtype \
+        else np.float64
+    lo, hi = np.asarray(lo, keep), np.asarray(hi, keep)
     built = _sah_levels(lo, hi, leaf_size) if method == "sah" else None
     if built is not None:
         order, levels = built
     else:
+        lo, hi = lo.astype(np.float64), hi.astype(np.float64)
         codes = morton_codes(lo, hi)
         order = np.argsort(codes, kind="stable")
         levels = _split_levels(codes[order], leaf_size)
     lo, hi = np.take(lo, order, axis=0), np.take(hi, order, axis=0)
-    node, box = _number_depth_first(levels)
+    node, box = _number_depth_first(levels, lo.dtype)
     # leaf boxes: the leaves' ranges tile [0, n) in start order
     leaf_ids, leaf_start, leaf_stop = (np.concatenate([lv[j][~lv[2]] for lv in levels])
                                        for j in (3, 0, 1))
@@ -144,7 +150,7 @@ def build_boxes(lo: np.ndarray, hi: np.ndarray, leaf_size: int = LEAF_SIZE,
         a, b = node[parent, 0], node[parent, 1]
         box[parent, :3] = np.minimum(box[a, :3], box[b, :3])
         box[parent, 3:] = np.maximum(box[a, 3:], box[b, 3:])
-    return BVH(box, node.astype(np.int32), order, len(levels))
+    return BVH(box.astype(np.float64, copy=False), node.astype(np.int32), order, len(levels))
 
 
 def _builder_device():
@@ -166,15 +172,15 @@ def _sah_levels(lo: np.ndarray, hi: np.ndarray, leaf_size: int):
         "bvh_split_level")
     n = len(lo)
     # column by column: numpy's reduction over the first axis of (F, 3) took 9x longer
-    low = np.array([lo[:, k].min() for k in range(3)])
-    high = np.array([hi[:, k].max() for k in range(3)])
+    low = np.array([lo[:, k].min() for k in range(3)], np.float64)
+    high = np.array([hi[:, k].max() for k in range(3)], np.float64)
     size = float(np.max(high - low))
     # float32 holds the split choice (the boxes the walk tests are float64, formed later); the
     # SAH does not change under a shift and a uniform scale, which keep meshes far outside
     # float32's range (1e200 across, or 1e-200) from overflowing to inf or flushing to 0
     if not (size > 1e-30 and max(np.max(np.abs(low)), np.max(np.abs(high))) < 1e37):
         centre, unit = (low + high) / 2, 1 / size if 0 < size < np.inf else 1.0
-        lo, hi = (lo - centre) * unit, (hi - centre) * unit
+        lo, hi = (lo.astype(np.float64) - centre) * unit, (hi.astype(np.float64) - centre) * unit
     items = np.zeros((n, 8), np.float32)
     items[:, :3] = lo
     items[:, 3:6] = hi
@@ -241,7 +247,7 @@ def _split_levels(codes: np.ndarray, leaf_size: int) -> list:
         stop = np.stack([split, e], 1).ravel()
 
 
-def _number_depth_first(levels: list):
+def _number_depth_first(levels: list, box_dtype=np.float64):
     """Node ids for ``levels`` (appended to each level's entry), and the node and box arrays
     they index, children filled in: the root is 0 and the children of the inner node that
     comes r-th in pre-order are 1 + 2r and 2 + 2r. Sibling pairs stay adjacent (the walk
@@ -261,7 +267,7 @@ def _number_depth_first(levels: list):
     counts.reverse()
     total = 1 + 2 * int(counts[0][0])
     node = np.empty((total, 2), np.int64)
-    box = np.empty((total, 6))
+    box = np.empty((total, 6), box_dtype)
     levels[0].append(np.array([0]))
     rank = np.zeros(int(levels[0][2][0]), np.int64)  # the root's, if it is inner
     for k in range(len(levels) - 1):
