@@ -15,8 +15,10 @@
  * binning; on the 1.3M-face icosphere the tree's SAH cost is 0.90 of the Morton tree's,
  * against 0.86 for a (slow, Python) builder sweeping all three axes.
  * Outputs per node: the split position (first item of the right child); the split's cost
- * relative to the node's own area, (N_L·A_L + N_R·A_R) / A, INFINITY for a middle split; and
- * the centre bounds of both children (lo xyz, hi xyz each; a middle split passes its own).
+ * relative to the node's own area, (N_L·A_L + N_R·A_R) / A, INFINITY for a middle split; the
+ * centre bounds of both children (lo xyz, hi xyz each; a middle split passes its own); and
+ * the boxes of both children, the min and max of their items' boxes (NaN for a middle split:
+ * the host forms those), so that the host need not reduce over the items again.
  */
 #include "common/real.h"
 
@@ -78,7 +80,7 @@ __kernel void bvh_split_level(__global real *items, __global const int *node_sta
                               __global const int *node_stop, __global const real *centre_bounds,
                               __global const uchar *middle, __global int *split_out,
                               __global real *cost_out, __global real *child_bounds,
-                              const int n_nodes)
+                              __global real *child_boxes, const int n_nodes)
 {
     int g = get_global_id(0);
     if (g >= n_nodes)
@@ -102,6 +104,8 @@ __kernel void bvh_split_level(__global real *items, __global const int *node_sta
     cost_out[g] = INFINITY;
     pyrt_store_bounds(child_bounds + 12 * g, c_lo, c_hi);
     pyrt_store_bounds(child_bounds + 12 * g + 6, c_lo, c_hi);
+    pyrt_store_bounds(child_boxes + 12 * g, (real3)(NAN), (real3)(NAN));
+    pyrt_store_bounds(child_boxes + 12 * g + 6, (real3)(NAN), (real3)(NAN));
     if (middle[g] || n < 2 || !(extent > R(0.0)) || !isfinite(extent))
         return;
     int n_bins = n < 4 ? 4 : (n > PYRT_SAH_BINS ? PYRT_SAH_BINS : n);
@@ -182,4 +186,6 @@ __kernel void bvh_split_level(__global real *items, __global const int *node_sta
     cost_out[g] = area > R(0.0) ? best / area : (real)n;
     pyrt_store_bounds(child_bounds + 12 * g, left.c_lo, left.c_hi);
     pyrt_store_bounds(child_bounds + 12 * g + 6, bins[1][best_bin].c_lo, bins[1][best_bin].c_hi);
+    pyrt_store_bounds(child_boxes + 12 * g, left.lo, left.hi);
+    pyrt_store_bounds(child_boxes + 12 * g + 6, bins[1][best_bin].lo, bins[1][best_bin].hi);
 }

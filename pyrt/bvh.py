@@ -127,20 +127,28 @@ def build_boxes(lo: np.ndarray, hi: np.ndarray, leaf_size: int = LEAF_SIZE,
         else np.float64
     lo, hi = np.asarray(lo, keep), np.asarray(hi, keep)
     built = _sah_levels(lo, hi, leaf_size) if method == "sah" else None
+    level_boxes = None
     if built is not None:
-        order, levels = built
+        order, levels, level_boxes, items = built
     else:
         lo, hi = lo.astype(np.float64), hi.astype(np.float64)
         codes = morton_codes(lo, hi)
         order = np.argsort(codes, kind="stable")
         levels = _split_levels(codes[order], leaf_size)
-    lo, hi = np.take(lo, order, axis=0), np.take(hi, order, axis=0)
     node, box = _number_depth_first(levels, lo.dtype)
     # leaf boxes: the leaves' ranges tile [0, n) in start order
     leaf_ids, leaf_start, leaf_stop = (np.concatenate([lv[j][~lv[2]] for lv in levels])
                                        for j in (3, 0, 1))
     node[leaf_ids, 0] = leaf_start
     node[leaf_ids, 1] = leaf_start - leaf_stop  # −count
+    if level_boxes is not None:
+        # the kernel's: every node's box came out of its parent's split (the root's from the
+        # items' bounds), the min and max of its items' float32 boxes, what the reductions
+        # below give; those of a middle split's children are formed here (0.2 s of sub 8's
+        # build went to reordering, reducing and merging boxes on the host)
+        _fill_boxes(box, levels, level_boxes, items[:, :3], items[:, 3:6])
+        return BVH(box.astype(np.float64), node.astype(np.int32), order, len(levels))
+    lo, hi = np.take(lo, order, axis=0), np.take(hi, order, axis=0)
     by_start = np.argsort(leaf_start)
     cuts = leaf_start[by_start]
     box[leaf_ids[by_start], :3] = np.minimum.reduceat(lo, cuts, axis=0)
@@ -153,6 +161,24 @@ def build_boxes(lo: np.ndarray, hi: np.ndarray, leaf_size: int = LEAF_SIZE,
     return BVH(box.astype(np.float64, copy=False), node.astype(np.int32), order, len(levels))
 
 
+def _fill_boxes(box: np.ndarray, levels: list, level_boxes: list, lo: np.ndarray,
+                hi: np.ndarray) -> None:
+    """``box`` rows from each level's kernel boxes, the ones it left NaN (a middle split's
+    children) reduced over their items ``lo``, ``hi`` (in the final order), a level at a time
+    (one level's ranges are disjoint and in start order)."""
+    for (start, stop, _inner, ids), b in zip(levels, level_boxes, strict=True):
+        box[ids] = b
+        missing = np.flatnonzero(np.isnan(b[:, 0]))
+        if len(missing) == 0:
+            continue
+        # [s, e) of each as segment 2i of a reduceat (e == n: the last runs to the end)
+        cuts = np.stack([start[missing], stop[missing]], 1).ravel()
+        if cuts[-1] == len(lo):
+            cuts = cuts[:-1]
+        box[ids[missing], :3] = np.minimum.reduceat(lo, cuts, axis=0)[::2]
+        box[ids[missing], 3:] = np.maximum.reduceat(hi, cuts, axis=0)[::2]
+
+
 def _builder_device():
     """The CPU OpenCL device that runs the SAH kernel, or None (the Morton build then): a
     GPU would run its first levels, one node per work-item, on single threads."""
@@ -163,8 +189,11 @@ def _builder_device():
 
 
 def _sah_levels(lo: np.ndarray, hi: np.ndarray, leaf_size: int):
-    """(order, levels) as _split_levels gives them, the splits chosen by the SAH kernel; None
-    where no CPU OpenCL device exists."""
+    """(order, levels, boxes, items) with (order, levels) as _split_levels gives them, the
+    splits chosen by the SAH kernel; None where no CPU OpenCL device exists. For float32
+    boxes (kept as given), ``boxes`` holds each level's node boxes (lo xyz, hi xyz, in the
+    level's order; NaN where the kernel made a middle split, whose children it did not
+    bound) and ``items`` the boxes in the final order, (n, 8) float32; else both are None."""
     cd = _builder_device()
     if cd is None:
         return None
@@ -178,9 +207,11 @@ def _sah_levels(lo: np.ndarray, hi: np.ndarray, leaf_size: int):
     # float32 holds the split choice (the boxes the walk tests are float64, formed later); the
     # SAH does not change under a shift and a uniform scale, which keep meshes far outside
     # float32's range (1e200 across, or 1e-200) from overflowing to inf or flushing to 0
+    exact = lo.dtype == np.float32 == hi.dtype  # the kernel's boxes are then the tree's
     if not (size > 1e-30 and max(np.max(np.abs(low)), np.max(np.abs(high))) < 1e37):
         centre, unit = (low + high) / 2, 1 / size if 0 < size < np.inf else 1.0
         lo, hi = (lo.astype(np.float64) - centre) * unit, (hi.astype(np.float64) - centre) * unit
+        exact = False
     items = np.zeros((n, 8), np.float32)
     items[:, :3] = lo
     items[:, 3:6] = hi
@@ -189,6 +220,7 @@ def _sah_levels(lo: np.ndarray, hi: np.ndarray, leaf_size: int):
     levels = []
     start, stop = np.array([0]), np.array([n])
     bounds = np.full((1, 6), np.nan, np.float32)  # the root's centre bounds: the kernel's
+    boxes = [np.concatenate([low, high]).astype(np.float32)[None]] if exact else None
     while True:
         count = stop - start
         # nodes of one item are leaves; the kernel splits the others (and each of them of at
@@ -201,13 +233,14 @@ def _sah_levels(lo: np.ndarray, hi: np.ndarray, leaf_size: int):
             split = np.empty(len(todo), np.int32)
             cost = np.empty(len(todo), np.float32)
             child_bounds = np.empty((len(todo), 12), np.float32)
-            out = [buffers.output_buffer(cd, a) for a in (split, cost, child_bounds)]
+            child_boxes = np.empty((len(todo), 12), np.float32)
+            outs = [split, cost, child_bounds, child_boxes]
+            out = [buffers.output_buffer(cd, a) for a in outs]
             args = [items_buf, buffers.input_buffer(cd, start[todo].astype(np.int32)),
                     buffers.input_buffer(cd, stop[todo].astype(np.int32)),
                     buffers.input_buffer(cd, np.ascontiguousarray(bounds[todo], np.float32)),
                     buffers.input_buffer(cd, middle), *out, np.int32(len(todo))]
-            buffers.launch(cd, knl, len(todo), 1, args,
-                           list(zip(out, [split, cost, child_bounds], strict=True)))
+            buffers.launch(cd, knl, len(todo), 1, args, list(zip(out, outs, strict=True)))
             inner[todo] = (count[todo] > leaf_size) | (SAH_NODE_COST + cost < count[todo])
         levels.append([start, stop, inner])
         if not inner.any():
@@ -217,8 +250,11 @@ def _sah_levels(lo: np.ndarray, hi: np.ndarray, leaf_size: int):
         start = np.stack([s, m], 1).ravel()
         stop = np.stack([m, e], 1).ravel()
         bounds = child_bounds[split_here].reshape(-1, 6)
+        if exact:
+            boxes.append(child_boxes[split_here].reshape(-1, 6))
     buffers.read_back(cd, items_buf, items)
-    return np.ascontiguousarray(items[:, 6]).view(np.int32).astype(np.int64), levels
+    order = np.ascontiguousarray(items[:, 6]).view(np.int32).astype(np.int64)
+    return order, levels, boxes, items if exact else None
 
 
 def _split_levels(codes: np.ndarray, leaf_size: int) -> list:

@@ -659,3 +659,26 @@ def test_a_slow_batch_no_longer_than_the_probe_is_traced_whole(rng, monkeypatch)
     for key in fast:
         np.testing.assert_array_equal(slow[key], fast[key], err_msg=key)
     assert fast.hit.mean() > 0.05
+
+
+def test_kernel_boxes_equal_the_hosts_reductions(monkeypatch, rng):
+    """For float32 triangles the SAH kernel hands back every child's box; they (and the ones
+    formed on the host for middle splits: coincident centres, a depth-bounded pile) equal the
+    host's own reductions over the items, bit for bit, and so do the trees."""
+    one = rng.normal(size=(1, 3, 3))
+    cases = [rng.normal(size=(20000, 3, 3)),
+             np.broadcast_to(one, (3000, 3, 3)),  # every centre the same: middle splits
+             np.concatenate([np.broadcast_to(one, (70000, 3, 3)),
+                             rng.normal(size=(70000, 3, 3))])]
+    kernel = [bvh.build(t.astype(np.float32)) for t in cases]
+    real = bvh._sah_levels
+
+    def without_boxes(*args):
+        order, levels, _, _ = real(*args)
+        return order, levels, None, None
+    monkeypatch.setattr(bvh, "_sah_levels", without_boxes)
+    for t, a in zip(cases, kernel):
+        b = bvh.build(t.astype(np.float32))
+        check_structure(a, t.astype(np.float32))
+        for x, y in ((a.box, b.box), (a.node, b.node), (a.order, b.order)):
+            np.testing.assert_array_equal(x, y)
