@@ -117,8 +117,8 @@ def build(triangles: np.ndarray, method: str = "sah") -> BVH:
 
 def build_boxes(lo: np.ndarray, hi: np.ndarray, leaf_size: int = LEAF_SIZE,
                 method: str = "morton") -> BVH:
-    """The BVH of items with boxes ``lo``, ``hi`` (F, 3) float64 (F ≥ 1), split by ``method``
-    (the module docstring)."""
+    """The BVH of items with boxes ``lo``, ``hi`` (F, 3) (F ≥ 1; float32 kept, anything else
+    as float64), split by ``method`` (the module docstring); its boxes in float64."""
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, not {method!r}")
     # float32 boxes stay float32 through the SAH build (half the bytes for its takes and
