@@ -17,33 +17,12 @@ OFFSETS = (0.0, 1e3, 1e5, 1e6)
 DIRECTION = np.array([0.6, -0.48, 0.64])  # the scene's placement: offset times this unit vector
 
 
-def icosphere(subdivisions: int = 4, radius: float = 10.0):
-    """A subdivided icosahedron (numpy only: trimesh is an extra)."""
-    t = (1 + 5 ** 0.5) / 2
-    v = np.array([[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t],
-                  [0, -1, -t], [0, 1, -t], [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]],
-                 float)
-    f = np.array([[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9],
-                  [5, 11, 4], [11, 10, 2], [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2],
-                  [3, 2, 6], [3, 6, 8], [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10],
-                  [8, 6, 7], [9, 8, 1]])
-    for _ in range(subdivisions):
-        edges = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
-        uniq, inv = np.unique(edges, axis=0, return_inverse=True)
-        mid = len(v) + inv.reshape(3, -1).T  # midpoints of edges 01, 12, 20
-        v = np.concatenate([v, (v[uniq[:, 0]] + v[uniq[:, 1]]) / 2])
-        a, b, c = f.T
-        ab, bc, ca = mid.T
-        f = np.concatenate([np.stack(x, axis=1) for x in
-                            ((a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca))])
-    v = v / np.linalg.norm(v, axis=1)[:, None] * radius
-    return v, f
-
-
 def mesh_scene(offset: np.ndarray) -> pyrt.Scene:
-    v, f = icosphere()
+    import trimesh  # the mesh extra, as for benchmarks.mesh
+
+    m = trimesh.creation.icosphere(subdivisions=4, radius=10.0)
     scene = pyrt.Scene()
-    scene.add_mesh(v + offset, f)
+    scene.add_mesh(np.asarray(m.vertices) + offset, np.asarray(m.faces))
     return scene
 
 

@@ -121,8 +121,9 @@ def build_boxes(lo: np.ndarray, hi: np.ndarray, leaf_size: int = LEAF_SIZE,
     as float64), split by ``method`` (the module docstring); its boxes in float64."""
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, not {method!r}")
-    # float32 boxes stay float32 through the SAH build (half the bytes for its takes and
-    # reductions; the result is the same: min and max round nothing), float64 otherwise
+    # float32 boxes stay float32 (the SAH kernel's items, whose child boxes it then hands back,
+    # and half the bytes for the host's takes and reductions; min and max round nothing, so
+    # the float64 tree boxes are the same), float64 otherwise
     keep = np.float32 if np.asarray(lo).dtype == np.float32 == np.asarray(hi).dtype \
         else np.float64
     lo, hi = np.asarray(lo, keep), np.asarray(hi, keep)
@@ -135,7 +136,7 @@ def build_boxes(lo: np.ndarray, hi: np.ndarray, leaf_size: int = LEAF_SIZE,
         codes = morton_codes(lo, hi)
         order = np.argsort(codes, kind="stable")
         levels = _split_levels(codes[order], leaf_size)
-    node, box = _number_depth_first(levels, lo.dtype)
+    node, box = _number_depth_first(levels)
     # leaf boxes: the leaves' ranges tile [0, n) in start order
     leaf_ids, leaf_start, leaf_stop = (np.concatenate([lv[j][~lv[2]] for lv in levels])
                                        for j in (3, 0, 1))
@@ -147,7 +148,7 @@ def build_boxes(lo: np.ndarray, hi: np.ndarray, leaf_size: int = LEAF_SIZE,
         # below give; those of a middle split's children are formed here (0.2 s of sub 8's
         # build went to reordering, reducing and merging boxes on the host)
         _fill_boxes(box, levels, level_boxes, items[:, :3], items[:, 3:6])
-        return BVH(box.astype(np.float64), node.astype(np.int32), order, len(levels))
+        return BVH(box, node.astype(np.int32), order, len(levels))
     lo, hi = np.take(lo, order, axis=0), np.take(hi, order, axis=0)
     by_start = np.argsort(leaf_start)
     cuts = leaf_start[by_start]
@@ -158,7 +159,7 @@ def build_boxes(lo: np.ndarray, hi: np.ndarray, leaf_size: int = LEAF_SIZE,
         a, b = node[parent, 0], node[parent, 1]
         box[parent, :3] = np.minimum(box[a, :3], box[b, :3])
         box[parent, 3:] = np.maximum(box[a, 3:], box[b, 3:])
-    return BVH(box.astype(np.float64, copy=False), node.astype(np.int32), order, len(levels))
+    return BVH(box, node.astype(np.int32), order, len(levels))
 
 
 def _fill_boxes(box: np.ndarray, levels: list, level_boxes: list, lo: np.ndarray,
@@ -283,7 +284,7 @@ def _split_levels(codes: np.ndarray, leaf_size: int) -> list:
         stop = np.stack([split, e], 1).ravel()
 
 
-def _number_depth_first(levels: list, box_dtype=np.float64):
+def _number_depth_first(levels: list):
     """Node ids for ``levels`` (appended to each level's entry), and the node and box arrays
     they index, children filled in: the root is 0 and the children of the inner node that
     comes r-th in pre-order are 1 + 2r and 2 + 2r. Sibling pairs stay adjacent (the walk
@@ -303,7 +304,7 @@ def _number_depth_first(levels: list, box_dtype=np.float64):
     counts.reverse()
     total = 1 + 2 * int(counts[0][0])
     node = np.empty((total, 2), np.int64)
-    box = np.empty((total, 6), box_dtype)
+    box = np.empty((total, 6))
     levels[0].append(np.array([0]))
     rank = np.zeros(int(levels[0][2][0]), np.int64)  # the root's, if it is inner
     for k in range(len(levels) - 1):

@@ -265,7 +265,7 @@ class WorldBounds:
     centre: np.ndarray    # (P, 3) their centres
     radius: np.ndarray    # (P,) their radii
     meshes: dict          # each mesh's object-space bound, by its arrays (instances share)
-    shift: list = field(default_factory=list)  # world_shift's answer, once known
+    shift: np.ndarray | None  # world_shift's answer
 
 
 def world_bounds(objects: tuple[Geometry, ...]) -> WorldBounds:
@@ -281,7 +281,7 @@ def world_bounds(objects: tuple[Geometry, ...]) -> WorldBounds:
     memo: dict = {}
     for k in np.flatnonzero(~plain):
         rows[k] = _world_bound(objects[k], memo)
-    return WorldBounds(rows, plain, centre, radius, memo)
+    return WorldBounds(rows, plain, centre, radius, memo, _box_centre(rows))
 
 
 # Where a scene's bounded objects lie farther from the world origin than FAR times their
@@ -289,7 +289,7 @@ def world_bounds(objects: tuple[Geometry, ...]) -> WorldBounds:
 # a point near their centre and the queries move the rays' origins by the same amount in
 # float64 before rounding them: float32 coordinates then keep their digits for the scene's own
 # size instead of spending them on the distance from the origin (benchmarks/far_origin.py:
-# a 10 m mesh at 1e6 m, float32 against float64, 0.6 m -> 1e-4 m). Nearer scenes are packed
+# a 10 m mesh at 1e6 m, float32 against float64, 0.84 m -> 1.4e-4 m). Nearer scenes are packed
 # as they are, bit for bit. In a shifted scene every mesh without a transform keeps its
 # vertices relative to its own centre where that lies FAR of its extents out (else as they
 # are, given a frame the shift can move); so does a mesh FAR_MESH of its extents out in any
@@ -313,14 +313,13 @@ def _rounded_centre(centre: np.ndarray, extent: float, far: float = FAR
 
 
 def world_shift(bounds: WorldBounds) -> np.ndarray | None:
-    """The point a scene is packed relative to (see FAR), from its bounded objects' box, or
-    None; computed once per WorldBounds (queries ask for it every call)."""
-    if not bounds.shift:
-        bounds.shift.append(_box_centre(bounds.rows))
-    return bounds.shift[0]
+    """The point a scene is packed relative to (see FAR), or None."""
+    return bounds.shift
 
 
 def _box_centre(rows: np.ndarray) -> np.ndarray | None:
+    """_rounded_centre of the box around the bounded objects' world spheres (rows as in
+    WorldBounds)."""
     r = rows[:, 4]
     bounded = r >= 0
     if not bounded.any():
@@ -345,12 +344,10 @@ def _mesh_centre(obj: Geometry, bounds: WorldBounds, shifted: bool) -> np.ndarra
     return np.zeros(3) if centre is None else centre
 
 
-def _stored_from_world(transform: np.ndarray | None, centre: np.ndarray | None) -> np.ndarray:
-    """The 3x4 object_from_world of a mesh whose faces are stored relative to ``centre``."""
-    m = np.eye(4) if transform is None else np.linalg.inv(transform)
-    if centre is not None:
-        m[:3, 3] -= centre
-    return m[:3, :].reshape(12)
+def _store_relative_to(row: np.ndarray, centre: np.ndarray) -> None:
+    """A mesh row's object_from_world (identity, or the transform's inverse, already there)
+    made to map into coordinates relative to ``centre``, where its faces are stored."""
+    row[[3, 7, 11]] -= centre  # the 3x4's translation column
 
 
 def _shift_records(obj_i: np.ndarray, obj_r: np.ndarray, shift: np.ndarray) -> None:
@@ -413,7 +410,7 @@ def pack(objects: tuple[Geometry, ...], dtype, record_dtype,
             first, root, centre = placed[obj.params["instance_of"]]
             if centre is not None:
                 flags |= FLAG_TRANSFORM
-                obj_r[k, :12] = _stored_from_world(obj.transform, centre)
+                _store_relative_to(obj_r[k], centre)
             obj_i[k] = [TYPE_IDS["mesh"], flags, first, root]
             continue
         if obj.kind in ("triangle", "mesh"):
@@ -430,7 +427,7 @@ def pack(objects: tuple[Geometry, ...], dtype, record_dtype,
                     cache[key] = (obj, (tri, face_ids, box, node))
             if centre is not None:
                 flags |= FLAG_TRANSFORM
-                obj_r[k, :12] = _stored_from_world(obj.transform, centre)
+                _store_relative_to(obj_r[k], centre)
             obj_i[k] = [TYPE_IDS["mesh"], flags, n_tri, n_node]
             placed[k] = (n_tri, n_node, centre)
             triangles.append(tri)

@@ -95,6 +95,22 @@ def scene_arguments(scene, dt: np.dtype, cd: ComputeDevice) -> tuple[PackedScene
     return packed, bufs
 
 
+def _ray_shift_buffer(packed: PackedScene, cd: ComputeDevice, shift):
+    """The kernels' ray_shift argument: what they subtract from the origins (rays.py: those
+    not moved on the host already), in the records' wide type; made once per packed scene,
+    context and kind (the shift is one per scene version)."""
+    key = (cd.context, "ray_shift", shift is not None)
+    made = packed.device_args.get(key)
+    if made is None:
+        value = np.zeros(3, packed.obj_r.dtype)
+        if shift is not None:
+            value[:] = shift
+        # the array kept with its buffer (it wraps it); a thread that made one at the same
+        # time uses the first
+        made = packed.device_args.setdefault(key, (value, buffers.input_buffer(cd, value)))
+    return made[1]
+
+
 def _chunk_size(cd: ComputeDevice, chunk_size) -> int:
     if chunk_size is None:
         # at most ~1/16 of the largest allocation for the biggest per-ray buffer
@@ -146,11 +162,7 @@ class _Launch:
         self.chunk = _chunk_size(self.cd, chunk_size)
         packed, self.scene_args = scene_arguments(scene, self.dt, self.cd)
         self.packed = packed
-        # what the kernels subtract from the origins (rays.py: those not moved here already)
-        self._shift = np.zeros(3, packed.obj_r.dtype)
-        if self.batch.shift is not None:
-            self._shift[:] = self.batch.shift
-        self.shift_buf = buffers.input_buffer(self.cd, self._shift)
+        self.shift_buf = _ray_shift_buffer(packed, self.cd, self.batch.shift)
         self.lanes = lanes(self.cd, precision)
         self.programs = {}
         self.precision = precision
