@@ -2,18 +2,40 @@
  *
  * Pixel (i, j), column i from the left and row j from the top, is sampled at its centre:
  *   x0 = (i + 0.5)/W − 0.5,   y0 = 0.5 − (j + 0.5)/H
- *   perspective : origin = location,               dir = normalize(D + x0·R + y0·U)
- *   orthographic: origin = location + x0·R + y0·U, dir = normalize(D)
+ *   perspective (projection 0) : origin = location,               dir = normalize(D + x0·R + y0·U)
+ *   orthographic (1)           : origin = location + x0·R + y0·U, dir = normalize(D)
+ *   spherical (2)              : origin = location,
+ *       dir = normalize(rot(U, x0·h, rot(R, −y0·v, D))), h and v the spans in radians and
+ *       rot(a, θ, w) = cos θ·w + (1 − cos θ)(â·w)·â + sin θ·(â × w), the formula of POV-Ray's
+ *       Compute_Axis_Rotation_Transform (tracepixel.cpp: latitude about right, then
+ *       longitude about up; verified against the binary's directions to its 16-bit quantum)
  * D, R, U (direction, right, up) are the camera frame after angle and look_at, computed on
  * the host in float64 (pyrt/camera.py). Directions are unit length, so the hit distance t
  * of a primary ray is the Euclidean distance from its origin.
  *
- * Buffers: frame is 12 real (location, D, R, U); rays is (n, 6) real (origin, direction) for
- * the pixels first_pixel .. first_pixel + n − 1 in row-major order.
+ * Buffers: frame is 14 real (location, D, R, U, h, v); rays is (n, 6) real (origin,
+ * direction) for the pixels first_pixel .. first_pixel + n − 1 in row-major order.
  */
 #include "common/real.h"
 
-__kernel void camera_rays(__global const real *frame, const int orthographic,
+/* w turned by angle θ about axis a (any length), as POV-Ray's axis rotation turns it */
+PYRT_FN void camera_turn(real ax, real ay, real az, real angle, real *wx, real *wy, real *wz)
+{
+    real inv = R(1.0) / sqrt(ax * ax + ay * ay + az * az);
+    ax *= inv;
+    ay *= inv;
+    az *= inv;
+    real c = cos(angle), s = sin(angle);
+    real k = (R(1.0) - c) * (ax * *wx + ay * *wy + az * *wz);
+    real x = c * *wx + k * ax + s * (ay * *wz - az * *wy);
+    real y = c * *wy + k * ay + s * (az * *wx - ax * *wz);
+    real z = c * *wz + k * az + s * (ax * *wy - ay * *wx);
+    *wx = x;
+    *wy = y;
+    *wz = z;
+}
+
+__kernel void camera_rays(__global const real *frame, const int projection,
                           const uint width, const uint height, const ulong first_pixel,
                           const ulong n, __global real *rays)
 {
@@ -29,7 +51,10 @@ __kernel void camera_rays(__global const real *frame, const int orthographic,
     real sx = x0 * frame[6] + y0 * frame[9];   /* x0·R + y0·U */
     real sy = x0 * frame[7] + y0 * frame[10];
     real sz = x0 * frame[8] + y0 * frame[11];
-    if (orthographic) {
+    if (projection == 2) {
+        camera_turn(frame[6], frame[7], frame[8], -y0 * frame[13], &dx, &dy, &dz);
+        camera_turn(frame[9], frame[10], frame[11], x0 * frame[12], &dx, &dy, &dz);
+    } else if (projection == 1) {
         ox += sx;
         oy += sy;
         oz += sz;

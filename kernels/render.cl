@@ -177,17 +177,30 @@ PYRT_FN void lane_pixels(size_t w, uint tile_w, ulong first_pixel, uint width, i
 #define PYRT_INDEX_TO_WIDE(v) __builtin_convertvector((v), widev)
 #endif
 
-/* POV-Ray's primary ray through each lane's pixel centre, in `wide`, unit direction. */
-PYRT_FN void camera_ray(idxv col, idxv row, __global const wide *frame, int orthographic,
+/* w turned by `angle` about axis a (any length): POV-Ray's axis rotation (camera.cl). */
+PYRT_FN wvec3 camera_turn(wvec3 a, widev angle, wvec3 w)
+{
+    a = w3_scale(a, (wide)1.0 / pyrt_sqrt_w(w3_dot(a, a)));
+    widev c = cos(angle), s = sin(angle);
+    wvec3 t = w3_madd(w3_scale(w, c), ((wide)1.0 - c) * w3_dot(a, w), a);
+    return w3_madd(t, s, w3_cross(a, w));
+}
+
+/* POV-Ray's primary ray through each lane's pixel centre, in `wide`, unit direction;
+ * projection 0 perspective, 1 orthographic, 2 spherical (kernels/camera.cl). */
+PYRT_FN void camera_ray(idxv col, idxv row, __global const wide *frame, int projection,
                         uint width, uint height, wvec3 *ow, wvec3 *dw)
 {
     widev x0 = (PYRT_INDEX_TO_WIDE(col) + (wide)0.5) / (wide)width - (wide)0.5;
     widev y0 = (wide)0.5 - (PYRT_INDEX_TO_WIDE(row) + (wide)0.5) / (wide)height;
     wvec3 loc = w3_rec(frame), dir = w3_rec(frame + 3);
-    wvec3 side = w3_madd(w3_scale(w3_rec(frame + 6), x0), y0, w3_rec(frame + 9));
+    wvec3 right = w3_rec(frame + 6), up = w3_rec(frame + 9);
+    wvec3 side = w3_madd(w3_scale(right, x0), y0, up);
     *ow = loc;
     *dw = dir;
-    if (orthographic)
+    if (projection == 2)
+        *dw = camera_turn(up, x0 * frame[12], camera_turn(right, -y0 * frame[13], dir));
+    else if (projection == 1)
         *ow = w3(loc.x + side.x, loc.y + side.y, loc.z + side.z);
     else
         *dw = w3(dir.x + side.x, dir.y + side.y, dir.z + side.z);
@@ -203,7 +216,7 @@ __kernel void render_block(__global const int *obj_i, __global const wide *obj_r
                            const int n_obj, __global const real *tri_r,
                            __global const real *bvh, __global const int *tri_face,
                            __global const int *top, const uint tile_w, const ulong n_rays,
-                           __global const wide *frame, const int orthographic,
+                           __global const wide *frame, const int projection,
                            const uint width, const uint height, const ulong first_pixel,
                            __global const colour_t *materials, __global const uchar *casts,
                            const int shadows, __global const real *light_pos,
@@ -219,7 +232,7 @@ __kernel void render_block(__global const int *obj_i, __global const wide *obj_r
     lane_pixels(w, tile_w, first_pixel, width, &index, &col, &row);
     maskv active = index < (idxv)n_rays; /* padding lanes trace nothing */
     wvec3 ow, dw;
-    camera_ray(col, row, frame, orthographic, width, height, &ow, &dw);
+    camera_ray(col, row, frame, projection, width, height, &ow, &dw);
     pyrt_ray r;
     r.o = v3_of(ow);
     r.d = v3_of(dw);

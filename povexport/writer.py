@@ -38,7 +38,12 @@ def _camera(cam, width: int, height: int) -> list[str]:
                else "  right x*image_width/image_height")
     if tuple(cam.sky) != (0.0, 1.0, 0.0):
         out.append(f"  sky {sdl_vector(cam.sky, 'sky')}")
-    if cam.angle is not None:
+    if cam.type == "spherical":  # both spans written: no reliance on POV-Ray's defaults
+        from pyrt.scenefile import spherical_angles
+
+        h, v = spherical_angles(cam)
+        out.append(f"  angle {sdl_number(h, 'angle')}, {sdl_number(v, 'angle')}")
+    elif cam.angle is not None:
         out.append(f"  angle {sdl_number(cam.angle, 'angle')}")
     if cam.look_at is not None:
         out.append(f"  look_at {sdl_vector(cam.look_at, 'look_at')}")

@@ -7,6 +7,7 @@ default when no GPU is present. See the README for the API.
 __version__ = "0.1.0"
 
 from . import math
+from .camera import primary_rays
 from .device import ComputeDevice, get_device
 from .errors import (
     DeviceCapabilityError,
@@ -59,6 +60,7 @@ __all__ = [
     "get_device",
     "math",
     "offset_ray_origins",
+    "primary_rays",
     "transform_directions_cl",
     "transform_normals_cl",
     "transform_points_cl",

@@ -4,8 +4,10 @@ The frame follows povray-semantics §2 step by step, whatever order the keywords
 in: ``angle`` rescales the direction to ``|right| / (2·tan(angle/2))``; ``look_at`` re-aims the
 frame (``right = normalize(sky × D)``, ``up = D × right``), keeping the lengths of direction,
 up and right and the sign of the old handedness; an orthographic camera's right and up are
-scaled to the look_at distance unless up or right was written without an angle. The rays
-(one per pixel centre, row 0 at the top, unit directions) come from ``kernels/camera.cl``.
+scaled to the look_at distance unless up or right was written without an angle. A spherical
+camera's ``angle`` is its horizontal and vertical span instead (no rescaling; POV-Ray's
+``spherical angle h, v``). The rays (one per pixel centre, row 0 at the top, unit directions)
+come from ``kernels/camera.cl``.
 """
 
 from __future__ import annotations
@@ -19,18 +21,44 @@ from . import buffers
 from .device import DeviceLike, get_device
 from .precision import resolve_dtype
 from .programs import get_program
-from .scenefile import Camera
+from .scenefile import Camera, check_camera, spherical_angles
+
+PROJECTIONS = {"perspective": 0, "orthographic": 1, "spherical": 2}  # the kernels' numbers
 
 
 @dataclass(frozen=True)
 class CameraFrame:
-    """The camera after evaluation, float64 world vectors (left-handed, y up)."""
+    """The camera after evaluation, float64 world vectors (left-handed, y up).
+    ``spherical_angles``: (horizontal, vertical) spans in degrees for a spherical camera."""
 
     location: np.ndarray
     direction: np.ndarray
     right: np.ndarray
     up: np.ndarray
     orthographic: bool
+    spherical_angles: tuple[float, float] | None = None
+
+    @property
+    def projection(self) -> int:
+        """The projection's number in kernels/camera.cl and render.cl."""
+        if self.spherical_angles is not None:
+            return PROJECTIONS["spherical"]
+        return PROJECTIONS["orthographic" if self.orthographic else "perspective"]
+
+    def packed(self) -> np.ndarray:
+        """The 14 numbers the kernels read: location, direction, right, up, then the
+        spherical spans in radians (0 for the other projections)."""
+        h, v = (math.radians(a) for a in (self.spherical_angles or (0.0, 0.0)))
+        return np.concatenate([self.location, self.direction, self.right, self.up, [h, v]])
+
+
+def image_size(name: str, value) -> int:
+    """``value`` as an image side in pixels: TypeError / ValueError naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be a positive integer, not {value!r}")
+    if not 1 <= value <= 65536:
+        raise ValueError(f"{name} must be between 1 and 65536 pixels, got {value}")
+    return int(value)
 
 
 def _vec(v) -> np.ndarray:
@@ -44,12 +72,15 @@ def _unit(v: np.ndarray) -> np.ndarray:
 def camera_frame(camera: Camera, width: int, height: int) -> CameraFrame:
     """Evaluate ``camera`` for a ``width`` x ``height`` image (right defaults to
     x·width/height, so pixels are square); ValueError for a degenerate camera."""
+    check_camera(camera)
     loc = _vec(camera.location)
     d = _vec(camera.direction if camera.direction is not None else (0, 0, 1))
     u = _vec(camera.up if camera.up is not None else (0, 1, 0))
     r = _vec(camera.right if camera.right is not None else (width / height, 0, 0))
     sky = _vec(camera.sky)
-    if camera.angle is not None:
+    spherical = camera.type == "spherical"
+    spans = spherical_angles(camera) if spherical else None
+    if camera.angle is not None and not spherical:
         d = _unit(d) * math.sqrt(float(r @ r)) / (2 * math.tan(math.radians(camera.angle) / 2))
     if camera.look_at is not None:
         dl, ul, rl = (math.sqrt(float(v @ v)) for v in (d, u, r))
@@ -71,7 +102,7 @@ def camera_frame(camera: Camera, width: int, height: int) -> CameraFrame:
         target = _vec(camera.look_at if camera.look_at is not None else (0, 0, 1))
         s = math.sqrt(float((target - loc) @ (target - loc))) / math.sqrt(float(d @ d))
         r, u = r * s, u * s
-    return CameraFrame(loc, d, r, u, ortho)
+    return CameraFrame(loc, d, r, u, ortho, spans)
 
 
 def camera_rays(frame: CameraFrame, width: int, height: int, *, first_pixel: int = 0,
@@ -90,10 +121,26 @@ def camera_rays(frame: CameraFrame, width: int, height: int, *, first_pixel: int
         return rays
     cd = get_device(device)
     prog = get_program(cd, "camera", precision)
-    packed = np.concatenate([frame.location, frame.direction, frame.right, frame.up]).astype(dt)
-    b_frame = buffers.input_buffer(cd, packed)
+    b_frame = buffers.input_buffer(cd, frame.packed().astype(dt))
     b_rays = buffers.output_buffer(cd, rays)
     buffers.launch(cd, prog.kernel("camera_rays"), count, 64,
-                   [b_frame, np.int32(frame.orthographic), np.uint32(width), np.uint32(height),
+                   [b_frame, np.int32(frame.projection), np.uint32(width), np.uint32(height),
                     np.uint64(first_pixel), np.uint64(count), b_rays], [(b_rays, rays)])
     return rays
+
+
+def primary_rays(camera: Camera, width: int, height: int, *, dtype=np.float32,
+                 device: DeviceLike = None) -> np.ndarray:
+    """The rays POV-Ray 3.7 traces through the pixel centres of a ``width`` x ``height``
+    image (antialiasing off) for ``camera`` (a :class:`pyrt.Camera`: perspective,
+    orthographic or spherical, POV-Ray's keywords and defaults), as a ``(height, width, 6)``
+    ``dtype`` array of (origin, unit direction): row 0 is the top of the image, column 0 its
+    left, so t is the distance in world units (from ``location``, or from the pixel's point
+    on the image plane for an orthographic camera). Passed to the queries as they are, the
+    rays are traced as 4x4 tiles of pixels in scenes with a BVH (README, "Ray order").
+    A spherical camera with ``angle = (360, v)`` is a spinning lidar: columns turn about
+    ``up`` from -180° to +180° (+x to the right of +z, POV-Ray's left-handed world), rows
+    span ``v`` degrees of elevation."""
+    w, h = image_size("width", width), image_size("height", height)
+    return camera_rays(camera_frame(camera, w, h), w, h, dtype=dtype,
+                       device=device).reshape(h, w, 6)

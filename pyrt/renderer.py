@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import buffers
-from .camera import camera_frame
+from .camera import camera_frame, image_size
 from .device import DeviceLike, get_device
 from .imageio import AOV_NAMES
 from .precision import resolve_dtype
@@ -218,11 +218,11 @@ class Renderer:
         start = time.perf_counter()
         packed, scene_args = scene_arguments(self.scene, self.dt, cd)
         # the camera frame in the kernels' wide type, as the object records
-        packed_frame = np.concatenate([self._local(frame.location), frame.direction,
-                                       frame.right, frame.up])
+        packed_frame = frame.packed()
+        packed_frame[:3] = self._local(frame.location)
         setup = [
             buffers.input_buffer(cd, np.ascontiguousarray(packed_frame, packed.obj_r.dtype)),
-            np.int32(frame.orthographic), np.uint32(w), np.uint32(h)]
+            np.int32(frame.projection), np.uint32(w), np.uint32(h)]
         shade = [buffers.input_buffer(cd, self.materials), buffers.input_buffer(cd, self.casts),
                  np.int32(self.has_casters), buffers.input_buffer(cd, self.light_pos),
                  buffers.input_buffer(cd, self.light_par), np.int32(len(self.lights)),
@@ -278,14 +278,6 @@ class Renderer:
         totals = counts.sum(axis=0, dtype=np.int64)
         out.stats.shadow_rays += int(totals[0])
         out.stats.reflected_rays += int(totals[1])
-
-
-def image_size(name: str, value) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name} must be a positive integer, not {value!r}")
-    if not 1 <= value <= 65536:
-        raise ValueError(f"{name} must be between 1 and 65536 pixels, got {value}")
-    return int(value)
 
 
 def render(desc: SceneDescription, width: int | None = None, height: int | None = None, *,

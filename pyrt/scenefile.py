@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import numbers
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
@@ -33,10 +34,13 @@ class Camera:
     its default (direction z, up y, right x·width/height, sky y) and skips the step that the
     keyword triggers (``angle`` rescales direction, ``look_at`` re-aims the frame)."""
 
-    type: str = "perspective"            # or "orthographic"
+    type: str = "perspective"            # or "orthographic", "spherical"
     location: tuple = (0.0, 0.0, 0.0)
     look_at: tuple | None = None
-    angle: float | None = None           # horizontal field of view, degrees, 0 < angle < 180
+    # perspective, orthographic: the horizontal field of view, degrees, 0 < angle < 180;
+    # spherical: h or (h, v), the horizontal and vertical spans in degrees (0 < h <= 360,
+    # 0 < v <= 180; v defaults to h/2, and both to 360 and 180 when angle is not written)
+    angle: float | tuple | None = None
     sky: tuple = (0.0, 1.0, 0.0)
     up: tuple | None = None
     right: tuple | None = None
@@ -144,6 +148,7 @@ class SceneFileError(ValueError):
 VEC3, NUM, BOOL, STR, INT, VEC3_LIST, INT3_LIST = (
     "a list of 3 numbers", "a number", "true or false", "a string", "an integer",
     "a list of [x, y, z] points", "a list of [i, j, k] integer triples")
+ANGLE = "a number, or [h, v] for a spherical camera"
 
 # type -> {parameter: (kind, required)}; tests check these against the add_* signatures
 OBJECT_PARAMS: dict[str, dict[str, tuple[str, bool]]] = {
@@ -165,7 +170,7 @@ OBJECT_PARAMS: dict[str, dict[str, tuple[str, bool]]] = {
 }
 OBJECT_KEYS = ("type", "name", "color", "finish", "transform", "no_shadow")
 
-CAMERA_FIELDS = {"type": STR, "location": VEC3, "look_at": VEC3, "angle": NUM, "sky": VEC3,
+CAMERA_FIELDS = {"type": STR, "location": VEC3, "look_at": VEC3, "angle": ANGLE, "sky": VEC3,
                  "up": VEC3, "right": VEC3, "direction": VEC3}
 RENDER_FIELDS = {"width": INT, "height": INT, "background": VEC3, "ambient_light": VEC3,
                  "max_trace_level": INT, "adc_bailout": NUM}
@@ -199,6 +204,12 @@ def _number(name: str, value) -> float:
 
 def _value(name: str, kind: str, value):
     if kind == NUM:
+        return _number(name, value)
+    if kind == ANGLE:
+        if isinstance(value, list):
+            if len(value) not in (1, 2):
+                raise _Bad(name, f"expected {ANGLE}, got a list of {len(value)}")
+            return tuple(_number(f"{name}[{i}]", v) for i, v in enumerate(value))
         return _number(name, value)
     if kind == INT:
         if isinstance(value, bool) or not isinstance(value, int):
@@ -324,17 +335,64 @@ def from_dict(data: Mapping, path: str | None = None) -> SceneDescription:
     return desc
 
 
+CAMERA_TYPES = ("perspective", "orthographic", "spherical")
+
+
 def _check_camera(cam: Camera) -> None:
-    if cam.type not in ("perspective", "orthographic"):
-        raise _Bad("type", f"expected 'perspective' or 'orthographic', got {cam.type!r}")
-    if cam.angle is not None and not 0 < cam.angle < 180:
-        raise _Bad("angle", f"must be between 0 and 180 degrees (exclusive), got {cam.angle}")
+    if cam.type not in CAMERA_TYPES:
+        raise _Bad("type", f"expected one of {', '.join(map(repr, CAMERA_TYPES))}, "
+                           f"got {cam.type!r}")
+    if cam.type == "spherical":
+        try:
+            spherical_angles(cam)
+        except ValueError as exc:
+            raise _Bad("angle", str(exc)) from None
+    elif cam.angle is not None:
+        if isinstance(cam.angle, (tuple, list)):
+            raise _Bad("angle", f"a {cam.type} camera takes one number (the horizontal field "
+                                f"of view), got {list(cam.angle)}")
+        if (isinstance(cam.angle, bool) or not isinstance(cam.angle, numbers.Real)
+                or not 0 < cam.angle < 180):
+            raise _Bad("angle", f"must be between 0 and 180 degrees (exclusive), "
+                                f"got {cam.angle}")
     for name in ("sky", "up", "right", "direction"):
         v = getattr(cam, name)
         if v is not None and not any(v):
             raise _Bad(name, "must not be the zero vector")
     if cam.look_at is not None and tuple(cam.look_at) == tuple(cam.location):
         raise _Bad("look_at", "must differ from location (POV-Ray: fatal error)")
+
+
+def check_camera(cam: Camera) -> None:
+    """ValueError naming the field (``camera.angle: ...``) for a camera that POV-Ray would
+    refuse or that pyrt cannot trace: what a scene file's [camera] is checked for, applied
+    to cameras built in code too."""
+    try:
+        _check_camera(cam)
+    except _Bad as exc:
+        raise ValueError(f"camera.{exc}") from None
+
+
+def spherical_angles(cam: Camera) -> tuple[float, float]:
+    """A spherical camera's (horizontal, vertical) spans in degrees, POV-Ray's
+    ``spherical angle h [, v]``: v defaults to h/2, and (h, v) to (360, 180). ValueError
+    outside 0 < h <= 360, 0 < v <= 180 (wider spans would trace the same directions twice)."""
+    a = cam.angle
+    if a is None:
+        return 360.0, 180.0
+    parts = list(a) if isinstance(a, (tuple, list)) else [a]
+    if len(parts) not in (1, 2) or not all(isinstance(x, numbers.Real) and
+                                           not isinstance(x, bool) for x in parts):
+        raise ValueError(f"a spherical camera's angle is h or (h, v) in degrees, got {a!r}")
+    h = float(parts[0])
+    v = h / 2 if len(parts) == 1 else float(parts[1])
+    if not (math.isfinite(h) and 0 < h <= 360):
+        raise ValueError(f"a spherical camera's horizontal span must be in (0, 360] degrees, "
+                         f"got {h}")
+    if not (math.isfinite(v) and 0 < v <= 180):
+        raise ValueError(f"a spherical camera's vertical span must be in (0, 180] degrees, "
+                         f"got {v}")
+    return h, v
 
 
 def _check_render(r: RenderSettings) -> None:

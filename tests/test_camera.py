@@ -4,10 +4,12 @@ pixel centres, row 0 at the top, angle across right, look_at/sky re-aiming, orth
 from __future__ import annotations
 
 import math
+import shutil
 
 import numpy as np
 import pytest
 
+import pyrt
 from pyrt.camera import camera_frame, camera_rays
 from pyrt.scenefile import Camera
 
@@ -134,3 +136,155 @@ def test_degenerate_cameras_are_refused():
         camera_frame(Camera(location=(0, 0, 0), look_at=(0, 5, 0)), 4, 3)
     with pytest.raises(ValueError, match="outside"):
         camera_rays(camera_frame(Camera(), 4, 3), 4, 3, first_pixel=10, count=5)
+
+
+# ---- the spherical camera (POV-Ray's `spherical angle h, v`) --------------------------------
+
+def pixel_angles(w, h, h_deg, v_deg):
+    """Longitude and latitude (radians) of each pixel centre, (h, w) arrays."""
+    i, j = np.meshgrid(np.arange(w), np.arange(h))
+    return ((i + 0.5) / w - 0.5) * math.radians(h_deg), (0.5 - (j + 0.5) / h) * math.radians(v_deg)
+
+
+def povray_axis_rotation(axis, angle):
+    """tracepixel.cpp's Compute_Axis_Rotation_Transform as the matrix it fills, element by
+    element; POV-Ray applies it to row vectors (v·M)."""
+    x, y, z = np.asarray(axis, float) / np.linalg.norm(axis)
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[x * x + c * (1 - x * x), x * y * (1 - c) + z * s, x * z * (1 - c) - y * s],
+                     [x * y * (1 - c) - z * s, y * y + c * (1 - y * y), y * z * (1 - c) + x * s],
+                     [x * z * (1 - c) + y * s, y * z * (1 - c) - x * s, z * z + c * (1 - z * z)]])
+
+
+SPHERICAL = [
+    (Camera(type="spherical"), 36, 18, (360, 180)),
+    (Camera(type="spherical", location=(1, 2, -3), angle=200), 41, 23, (200, 100)),
+    (Camera(type="spherical", location=(0, 1, 0), look_at=(3, 1.5, 2), angle=(360, 30)),
+     64, 9, (360, 30)),
+    (Camera(type="spherical", look_at=(-1, -2, 0.5), sky=(0.2, 1, 0.1), angle=(90, 60)),
+     21, 15, (90, 60)),
+]
+
+
+@pytest.mark.parametrize(("cam", "w", "h", "spans"), SPHERICAL)
+def test_spherical_rays_are_latitude_then_longitude(cam, w, h, spans, dtype):
+    """In an orthonormal frame POV-Ray's two turns give the textbook direction
+    cos(lat)·(cos(lon)·D̂ + sin(lon)·R̂) + sin(lat)·Û: longitude toward right, latitude
+    toward up, the angles spanning the spans across the pixel centres."""
+    f = camera_frame(cam, w, h)
+    assert f.spherical_angles == spans
+    d, r, u = (unit(v) for v in (f.direction, f.right, f.up))
+    lon, lat = pixel_angles(w, h, *spans)
+    want = (np.cos(lat)[..., None] * (np.cos(lon)[..., None] * d + np.sin(lon)[..., None] * r)
+            + np.sin(lat)[..., None] * u)
+    got = pyrt.primary_rays(cam, w, h, dtype=dtype)
+    assert got.shape == (h, w, 6) and got.dtype == dtype
+    tol = 3e-7 if dtype == np.float32 else 1e-15
+    np.testing.assert_allclose(got[..., 3:], want, atol=tol)
+    origins = np.broadcast_to(f.location, (h, w, 3)).astype(dtype)
+    np.testing.assert_array_equal(got[..., :3], origins)
+
+
+def test_spherical_rays_in_a_skewed_frame_follow_povrays_matrices(dtype):
+    """up and direction not at right angles, right-handed (right = −x): the directions are
+    POV-Ray's row vector D·M(R, −lat)·M(U, lon), normalised."""
+    cam = Camera(type="spherical", up=(0, 3, 0.8), right=(-2, 0, 0), direction=(0.3, 0, 5),
+                 angle=(150, 70))
+    w, h = 17, 11
+    lon, lat = pixel_angles(w, h, 150, 70)
+    want = np.empty((h, w, 3))
+    for j in range(h):
+        for i in range(w):
+            v = np.array(cam.direction) @ povray_axis_rotation(cam.right, -lat[j, i])
+            v = v @ povray_axis_rotation(cam.up, lon[j, i])
+            want[j, i] = v / np.linalg.norm(v)
+    got = pyrt.primary_rays(cam, w, h, dtype=dtype)
+    np.testing.assert_allclose(got[..., 3:], want, atol=3e-7 if dtype == np.float32 else 1e-15)
+
+
+def test_spherical_camera_ranges_a_room_like_a_lidar():
+    """Analytic ranges through the whole query path: from (0, 2, 0), a 360° x 60° scan of the
+    floor plane y = 0 hits at t = 2/sin(−lat) in the lower rows and misses in the upper ones;
+    inside a sphere of radius 5 about the camera every ray has t = 5."""
+    cam = Camera(type="spherical", location=(0, 2, 0), angle=(360, 60))
+    w, h = 32, 12
+    rays = pyrt.primary_rays(cam, w, h, dtype=np.float64)
+    floor = pyrt.Scene()
+    floor.add_plane([0, 1, 0], 0)
+    t = floor.cast_rays(rays, dtype=np.float64).t_hit
+    _, lat = pixel_angles(w, h, 360, 60)
+    below = lat < 0
+    np.testing.assert_allclose(t[below], 2 / np.sin(-lat[below]), rtol=1e-13)
+    assert np.all(np.isinf(t[~below]))
+    room = pyrt.Scene()
+    room.add_sphere([0, 2, 0], 5)
+    np.testing.assert_allclose(room.cast_rays(rays).t_hit, 5, rtol=2e-7)
+
+
+def test_spherical_defaults_and_bad_angles():
+    assert camera_frame(Camera(type="spherical", angle=120), 8, 4).spherical_angles == (120, 60)
+    assert camera_frame(Camera(type="spherical", angle=(300,)), 8, 4).spherical_angles == (300, 150)
+    assert camera_frame(Camera(), 8, 4).spherical_angles is None
+    for angle, match in (((0, 10), "horizontal span"), ((361, 10), "horizontal span"),
+                         ((90, 181), "vertical span"), ((90, -1), "vertical span"),
+                         ((1, 2, 3), "h or \\(h, v\\)"), ("wide", "h or \\(h, v\\)")):
+        with pytest.raises(ValueError, match=r"camera\.angle: .*" + match):
+            pyrt.primary_rays(Camera(type="spherical", angle=angle), 8, 4)
+    with pytest.raises(ValueError, match=r"camera\.angle: a perspective camera takes one number"):
+        pyrt.primary_rays(Camera(angle=(60, 40)), 8, 4)
+
+
+def test_cameras_built_in_code_are_checked_like_scene_files():
+    # before: an unknown type rendered as a perspective camera, angle 250 as a flipped one
+    with pytest.raises(ValueError, match=r"camera\.type: expected one of"):
+        pyrt.primary_rays(Camera(type="fisheye"), 8, 4)
+    with pytest.raises(ValueError, match=r"camera\.angle: must be between 0 and 180"):
+        pyrt.primary_rays(Camera(angle=250), 8, 4)
+    with pytest.raises(TypeError, match="width must be a positive integer"):
+        pyrt.primary_rays(Camera(), 8.0, 4)
+    with pytest.raises(ValueError, match="height must be between 1 and 65536"):
+        pyrt.primary_rays(Camera(), 8, 0)
+
+
+def test_primary_rays_are_the_renderers_rays():
+    cam = Camera(location=(0, 2, -6), look_at=(0, 0.5, 0), angle=55)
+    f = camera_frame(cam, 13, 7)
+    np.testing.assert_array_equal(pyrt.primary_rays(cam, 13, 7).reshape(-1, 6),
+                                  camera_rays(f, 13, 7))
+
+
+PROBE = """#version 3.7;
+global_settings {{ assumed_gamma 1.0 }}
+camera {{ spherical location <1,2,-3> {modifiers} }}
+sphere {{ <1,2,-3>, 1000 texture {{
+  pigment {{ average pigment_map {{
+    [1 function {{ min(max(((x-1)/1000+1)/2,0),1) }} color_map {{ [0 rgb 0][1 rgb <3,0,0>] }}]
+    [1 function {{ min(max(((y-2)/1000+1)/2,0),1) }} color_map {{ [0 rgb 0][1 rgb <0,3,0>] }}]
+    [1 function {{ min(max(((z+3)/1000+1)/2,0),1) }} color_map {{ [0 rgb 0][1 rgb <0,0,3>] }}]
+  }} }} finish {{ ambient 0 diffuse 0 emission 1 }} }} }}
+"""
+
+
+@pytest.mark.povray
+@pytest.mark.skipif(shutil.which("povray") is None, reason="make test installs povray")
+@pytest.mark.parametrize(("modifiers", "cam"), [
+    ("", Camera(type="spherical", location=(1, 2, -3))),
+    ("angle 200, 80 look_at <0,0.5,0>",
+     Camera(type="spherical", location=(1, 2, -3), angle=(200, 80), look_at=(0, 0.5, 0))),
+    ("angle 120 look_at <3,1,2> sky <0.2,1,0.1>",
+     Camera(type="spherical", location=(1, 2, -3), angle=120, look_at=(3, 1, 2),
+            sky=(0.2, 1, 0.1))),
+    ("angle 90, 60 up <0,3,0.8> right <-2,0,0> direction <0.3,0,5>",
+     Camera(type="spherical", location=(1, 2, -3), angle=(90, 60), up=(0, 3, 0.8),
+            right=(-2, 0, 0), direction=(0.3, 0, 5))),
+])
+def test_spherical_directions_equal_povrays(modifiers, cam, tmp_path):
+    """POV-Ray's own directions (povray-semantics §2's probe: an emissive sphere about the
+    camera whose colour encodes the direction) at its 16-bit quantum, 1.5e-5."""
+    from pyrt.povray_backend import run_povray
+
+    w, h = 31, 17
+    run = run_povray(PROBE.format(modifiers=modifiers), w, h, tmp_path, "probe")
+    theirs = 2 * run.pixels[..., :3].astype(np.float64) / 65535 - 1  # 16-bit PNG
+    ours = pyrt.primary_rays(cam, w, h, dtype=np.float64)[..., 3:]
+    assert np.abs(ours - theirs).max() < 2e-5

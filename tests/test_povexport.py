@@ -106,3 +106,11 @@ def test_pass_encodings_round_trip():
     s = (np.arcsin(n) / (np.pi / 2) + 1) / 2
     img = np.floor(s * 65535 + 0.5).astype(np.uint16)[None]
     np.testing.assert_allclose(passes.decode_normals(img)[0], n, atol=5e-5)
+
+
+def test_spherical_camera_is_written_with_both_spans():
+    text = povexport.to_pov(parse_scene('[camera]\ntype = "spherical"\nangle = 270\n'
+                                        'location = [0, 1, 0]\nlook_at = [1, 1, 2]\n'), 64, 16)
+    camera = re.search(r"camera \{(.*?)\n\}", text, re.S).group(1).split("\n")
+    assert [line.strip() for line in camera if line.strip()][0] == "spherical"
+    assert "  angle 270, 135" in camera and "  look_at <1, 1, 2>" in camera

@@ -37,7 +37,7 @@ def test_the_suite_covers_what_the_issue_names():
     assert kinds == {"sphere", "plane", "box", "cylinder", "cone", "disc", "torus", "triangle",
                      "mesh", "instance", "infinite_cylinder", "infinite_cone"}
     cams = {load_scene(p).camera.type for p in SCENES}
-    assert cams == {"perspective", "orthographic"}
+    assert cams == {"perspective", "orthographic", "spherical"}
     sizes = [(load_scene(p).render.width, load_scene(p).render.height) for p in SCENES]
     assert all(w % 2 and h % 2 for w, h in sizes)  # odd sizes: no symmetric pixel centre luck
 

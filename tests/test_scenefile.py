@@ -116,6 +116,17 @@ def test_round_trip_keeps_every_field():
     assert again.objects[2].params["radius"] == 0.1 + 0.2  # floats survive bit for bit
 
 
+def test_spherical_camera_round_trips_with_its_spans():
+    d = sf.parse_scene('[camera]\ntype = "spherical"\nangle = [360, 120]\nlook_at = [1, 0, 3]\n')
+    assert d.camera.angle == (360.0, 120.0)
+    again = sf.parse_scene(sf.dumps_scene(d))
+    assert again.camera == d.camera
+    one = sf.parse_scene('[camera]\ntype = "spherical"\nangle = 200\n')
+    assert one.camera.angle == 200.0 and sf.spherical_angles(one.camera) == (200.0, 100.0)
+    assert sf.spherical_angles(sf.parse_scene('[camera]\ntype = "spherical"\n').camera) == (
+        360.0, 180.0)
+
+
 def error_of(text: str) -> str:
     with pytest.raises(sf.SceneFileError) as info:
         sf.parse_scene(text, path="scene.toml")
@@ -152,7 +163,16 @@ BASE = '[[object]]\ntype = "sphere"\nname = "ball"\ncenter = [0, 1, 0]\n'
     ('[[object]]\ntype = "mesh"\nvertices = [[0, 0, 0]]\n', "object 0: faces: missing"),
     ("[camera]\nangle = 180\n", "scene.toml: [camera]: angle: must be between 0 and 180"),
     ("[camera]\nkind = 1\n", "[camera]: kind: unknown key in [camera]"),
-    ('[camera]\ntype = "fisheye"\n', "[camera]: type: expected 'perspective' or"),
+    ('[camera]\ntype = "fisheye"\n',
+     "[camera]: type: expected one of 'perspective', 'orthographic', 'spherical'"),
+    ("[camera]\nangle = [60, 40]\n",
+     "[camera]: angle: a perspective camera takes one number (the horizontal field of view)"),
+    ('[camera]\ntype = "spherical"\nangle = [360, 90, 1]\n',
+     "[camera]: angle: expected a number, or [h, v] for a spherical camera, got a list of 3"),
+    ('[camera]\ntype = "spherical"\nangle = [360, 200]\n',
+     "[camera]: angle: a spherical camera's vertical span must be in (0, 180]"),
+    ('[camera]\ntype = "spherical"\nangle = 720\n',
+     "[camera]: angle: a spherical camera's horizontal span must be in (0, 360]"),
     ("[camera]\nlook_at = [0, 0, 0]\n", "look_at: must differ from location"),
     ("[render]\nwidth = 0\n", "[render]: width: must be between 1 and 65536"),
     ("[render]\nwidth = 1.5\n", "[render]: width: expected an integer"),
