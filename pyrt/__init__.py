@@ -7,7 +7,7 @@ default when no GPU is present. See the README for the API.
 __version__ = "0.1.0"
 
 from . import math
-from .camera import primary_rays
+from .camera import primary_rays, spherical_rays
 from .device import ComputeDevice, get_device
 from .errors import (
     DeviceCapabilityError,
@@ -61,6 +61,7 @@ __all__ = [
     "math",
     "offset_ray_origins",
     "primary_rays",
+    "spherical_rays",
     "transform_directions_cl",
     "transform_normals_cl",
     "transform_points_cl",

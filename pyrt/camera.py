@@ -144,3 +144,71 @@ def primary_rays(camera: Camera, width: int, height: int, *, dtype=np.float32,
     w, h = image_size("width", width), image_size("height", height)
     return camera_rays(camera_frame(camera, w, h), w, h, dtype=dtype,
                        device=device).reshape(h, w, 6)
+
+
+def _finite_vector(name: str, value) -> np.ndarray:
+    try:
+        v = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be 3 numbers, got {value!r}") from None
+    if v.shape != (3,) or not np.all(np.isfinite(v)):
+        raise ValueError(f"{name} must be 3 finite numbers, got {value!r}")
+    return v
+
+
+def _angles(name: str, value) -> np.ndarray:
+    try:
+        a = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be numbers (degrees), got {value!r}") from None
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite (degrees)")
+    return a
+
+
+def spherical_rays(origin, azimuth_deg, elevation_deg, *, grid: bool = True,
+                   forward=(0.0, 0.0, 1.0), up=(0.0, 1.0, 0.0), dtype=np.float32) -> np.ndarray:
+    """Rays from ``origin`` at azimuths and elevations in degrees (a lidar's channel table,
+    a sensor's scan pattern), as (origin, unit direction) rows of ``dtype``.
+
+    The spherical camera's convention (POV-Ray's left-handed, y-up world): elevation turns
+    from ``forward`` toward ``up``, azimuth turns about ``up`` toward right = up × forward
+    (+x for the defaults: azimuth 90 looks along +x, -90 along -x, 180 along -z), so
+    direction = cos(el)·(cos(az)·f + sin(az)·r) + sin(el)·u with f, r, u the orthonormal frame
+    from ``forward`` and ``up`` (``up`` is made perpendicular to ``forward``). ``grid=True``:
+    every elevation with every azimuth, shape ``(len(elevation), len(azimuth), 6)`` (row k is
+    elevation k, so a descending table gives an image's top row first); ``grid=False``: the
+    two broadcast against each other (one pair a ray), shape ``(..., 6)``."""
+    o = _finite_vector("origin", origin)
+    f = _finite_vector("forward", forward)
+    u = _finite_vector("up", up)
+    az, el = _angles("azimuth_deg", azimuth_deg), _angles("elevation_deg", elevation_deg)
+    if np.any(np.abs(el) > 90):
+        raise ValueError("elevation_deg must lie in [-90, 90] degrees")
+    if grid:
+        if az.ndim != 1 or el.ndim != 1:
+            raise ValueError("with grid=True, azimuth_deg and elevation_deg must be 1-D "
+                             f"(got shapes {az.shape} and {el.shape}); pass grid=False for "
+                             "one ray per (azimuth, elevation) pair")
+        el, az = np.meshgrid(el, az, indexing="ij")
+    else:
+        try:
+            az, el = np.broadcast_arrays(az, el)
+        except ValueError:
+            raise ValueError(f"azimuth_deg {az.shape} and elevation_deg {el.shape} do not "
+                             "broadcast together") from None
+    if not np.any(f):
+        raise ValueError("forward must not be the zero vector")
+    f = f / np.linalg.norm(f)
+    r = np.cross(u, f)
+    if float(r @ r) < 1e-20 * float(u @ u):
+        raise ValueError("up must not be parallel to forward")
+    r /= np.linalg.norm(r)
+    u = np.cross(f, r)
+    a, e = np.radians(az)[..., None], np.radians(el)[..., None]
+    d = np.cos(e) * (np.cos(a) * f + np.sin(a) * r) + np.sin(e) * u
+    d /= np.linalg.norm(d, axis=-1, keepdims=True)
+    out = np.empty(d.shape[:-1] + (6,), dtype=resolve_dtype(dtype)[0])
+    out[..., :3] = o
+    out[..., 3:] = d
+    return out

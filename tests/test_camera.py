@@ -288,3 +288,61 @@ def test_spherical_directions_equal_povrays(modifiers, cam, tmp_path):
     theirs = 2 * run.pixels[..., :3].astype(np.float64) / 65535 - 1  # 16-bit PNG
     ours = pyrt.primary_rays(cam, w, h, dtype=np.float64)[..., 3:]
     assert np.abs(ours - theirs).max() < 2e-5
+
+
+# ---- spherical_rays: a channel table's rays -------------------------------------------------
+
+def test_spherical_rays_on_a_uniform_table_equal_the_spherical_cameras(dtype):
+    """The numpy helper and the kernel's two axis rotations, written independently, agree
+    where the table is the camera's pixel centres."""
+    cam = Camera(type="spherical", location=(1, 2, -3), look_at=(3, 2, 1), angle=(300, 40))
+    w, h = 30, 8
+    f = camera_frame(cam, w, h)
+    lon, lat = pixel_angles(w, h, 300, 40)
+    got = pyrt.spherical_rays(cam.location, np.degrees(lon[0]), np.degrees(lat[:, 0]),
+                              forward=f.direction, up=f.up, dtype=dtype)
+    want = pyrt.primary_rays(cam, w, h, dtype=np.float64)
+    assert got.shape == want.shape and got.dtype == dtype
+    np.testing.assert_allclose(got, want, atol=3e-7 if dtype == np.float32 else 1e-15)
+
+
+def test_a_lidar_channel_table_ranges_the_ground_analytically():
+    """VLP-16's 16 channels (-15° to +15° in 2° steps), 1.8 m above the plane y = 0, turned
+    about y: the downward channels meet it at t = 1.8/sin(-el) whatever the azimuth."""
+    el = np.arange(-15.0, 16.0, 2.0)
+    az = np.linspace(-180, 180, 900, endpoint=False)
+    rays = pyrt.spherical_rays([5.0, 1.8, -2.0], az, el, dtype=np.float64)
+    ground = pyrt.Scene()
+    ground.add_plane([0, 1, 0], 0)
+    t = ground.cast_rays(rays, dtype=np.float64, surface=False).t_hit
+    down = el < 0
+    want = 1.8 / np.sin(np.radians(-el[down]))[:, None]
+    np.testing.assert_allclose(t[down], np.broadcast_to(want, (down.sum(), len(az))), rtol=1e-13)
+    assert np.all(np.isinf(t[~down]))
+    # azimuth 90 looks along +x (right of +z in the left-handed world), 180 along -z
+    np.testing.assert_allclose(pyrt.spherical_rays([0, 0, 0], [90, 180], [0])[0, :, 3:],
+                               [[1, 0, 0], [0, 0, -1]], atol=1e-7)
+
+
+def test_spherical_rays_pairs_frames_and_bad_input():
+    pairs = pyrt.spherical_rays([0, 0, 0], np.zeros((4, 3)), [10, 20, 30], grid=False)
+    assert pairs.shape == (4, 3, 6)
+    np.testing.assert_allclose(pairs[0, :, 4], np.sin(np.radians([10, 20, 30])), rtol=1e-6)
+    # an up not at right angles to forward is straightened: elevation 90 is that straightened up
+    tilted = pyrt.spherical_rays([0, 0, 0], [0], [90], up=(0, 1, 1), forward=(0, 0, 1),
+                                 dtype=np.float64)
+    np.testing.assert_allclose(tilted[0, 0, 3:], [0, 1, 0], atol=1e-15)
+    for kwargs, error, match in (
+            ({"origin": [0, 0]}, ValueError, "origin must be 3 finite numbers"),
+            ({"elevation_deg": [95]}, ValueError, r"elevation_deg must lie in \[-90, 90\]"),
+            ({"azimuth_deg": [np.nan]}, ValueError, "azimuth_deg must be finite"),
+            ({"azimuth_deg": [[1, 2]]}, ValueError, "must be 1-D"),
+            ({"up": (0, 0, 2)}, ValueError, "up must not be parallel to forward"),
+            ({"forward": (0, 0, 0)}, ValueError, "forward must not be the zero vector"),
+            ({"azimuth_deg": "wide"}, TypeError, "azimuth_deg must be numbers")):
+        args = {"origin": [0, 0, 0], "azimuth_deg": [0, 10], "elevation_deg": [0]} | kwargs
+        with pytest.raises(error, match=match):
+            pyrt.spherical_rays(args.pop("origin"), args.pop("azimuth_deg"),
+                                args.pop("elevation_deg"), **args)
+    with pytest.raises(ValueError, match="do not broadcast"):
+        pyrt.spherical_rays([0, 0, 0], [1, 2], [1, 2, 3], grid=False)
