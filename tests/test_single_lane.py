@@ -85,8 +85,11 @@ def test_every_query_gives_the_packet_builds_answers(dtype, rng, monkeypatch):
         np.testing.assert_array_equal(single[key], packets[key], err_msg=key)
 
 
-def test_renders_give_the_packet_builds_image(monkeypatch):
-    desc = pyrt.load_scene(EXAMPLES / "torus.toml")
+@pytest.mark.parametrize("path", [EXAMPLES / "torus.toml",
+                                  EXAMPLES.parent / "tests" / "scenes" / "spherical.toml"],
+                         ids=["torus", "spherical-camera"])
+def test_renders_give_the_packet_builds_image(monkeypatch, path):
+    desc = pyrt.load_scene(path)
     packets = pyrt.render(desc, 64, 48)
     _one_lane(monkeypatch)
     single = pyrt.render(desc, 64, 48)
