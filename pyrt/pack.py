@@ -265,7 +265,7 @@ class WorldBounds:
     centre: np.ndarray    # (P, 3) their centres
     radius: np.ndarray    # (P,) their radii
     meshes: dict          # each mesh's object-space bound, by its arrays (instances share)
-    shift: np.ndarray | None  # world_shift's answer
+    shift: np.ndarray | None  # the point the scene is packed relative to (see FAR), or None
 
 
 def world_bounds(objects: tuple[Geometry, ...]) -> WorldBounds:
@@ -310,11 +310,6 @@ def _rounded_centre(centre: np.ndarray, extent: float, far: float = FAR
         return None
     q = 2.0 ** math.floor(math.log2(extent))
     return np.round(centre / q) * q
-
-
-def world_shift(bounds: WorldBounds) -> np.ndarray | None:
-    """The point a scene is packed relative to (see FAR), or None."""
-    return bounds.shift
 
 
 def _box_centre(rows: np.ndarray) -> np.ndarray | None:
@@ -381,7 +376,7 @@ def pack(objects: tuple[Geometry, ...], dtype, record_dtype,
     m = len(objects)
     if bounds is None:
         bounds = world_bounds(objects)
-    shift = world_shift(bounds) if recentre else None
+    shift = bounds.shift if recentre else None
     obj_i = np.zeros((max(m, 1), 4), np.int32)
     obj_r = np.zeros((max(m, 1), OBJ_REALS))
     obj_r[:, :12] = _IDENTITY

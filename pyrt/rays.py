@@ -89,11 +89,12 @@ def _shifted(arr: np.ndarray, shift: np.ndarray, dtype, columns=slice(None)) -> 
     pattern, through one float64 buffer (2.9 ms for 2^20 rays' origins against 1.8 ms for the
     plain cast; numpy's loop over a last axis of 3 ran at a third of that speed)."""
     k = arr.shape[-1]
+    flat_in = np.ascontiguousarray(arr).reshape(-1)
+    rows = max(1, min(_SHIFT_ROWS, len(flat_in) // k))  # a small batch: small buffers
     pattern = np.zeros(k)
     pattern[columns] = shift
-    step = k * _SHIFT_ROWS
-    pattern = np.tile(pattern, _SHIFT_ROWS)
-    flat_in = np.ascontiguousarray(arr).reshape(-1)
+    step = k * rows
+    pattern = np.tile(pattern, rows)
     out = np.empty(arr.shape, dtype)
     flat_out, tmp = out.reshape(-1), np.empty(step)
     for i in range(0, len(flat_in), step):

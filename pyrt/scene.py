@@ -298,9 +298,7 @@ class Scene:
         rounding them to the query's precision, and the scene is stored relative to it; t,
         ids, normals and uvs are the same as in world coordinates. A power-of-two multiple
         near the centre, once per scene version."""
-        from .pack import world_shift
-
-        shift = world_shift(self._world_bounds())  # once per version
+        shift = self._world_bounds().shift  # once per version
         return None if shift is None else shift.copy()
 
     # -- queries -------------------------------------------------------------------------------
