@@ -489,8 +489,8 @@ PYRT_FN void pyrt_offer_face(pyrt_best *b, realv t, int k, int f, vec2 bary, rea
 /* Every face f (global index) of mesh object K in a BVH leaf that some lane of ACTIVE may
  * reach with t in [T_LO, T_HI] (PYRT_BVH_WALK; STOP ends the walk): the block (the variadic
  * rest) runs with the lanes' crossing `pyrt_t` of the local ray LR with face f (NaN: none)
- * and its barycentric `pyrt_u`, `pyrt_v`. */
-#define PYRT_MESH_FACES(LR, K, ACTIVE, T_LO, T_HI, STOP, ...)                              \
+ * and its barycentric `pyrt_u`, `pyrt_v`. HALF_OPEN: triangle_solve's (a constant). */
+#define PYRT_MESH_FACES(LR, K, ACTIVE, T_LO, T_HI, STOP, HALF_OPEN, ...)                   \
     {                                                                                       \
         vec3 pyrt_inv = pyrt_slab_inverse((LR).d);                                          \
         pyrt_shear pyrt_sh = triangle_shear((LR).o, (LR).d); /* once per ray, not a face */ \
@@ -500,7 +500,8 @@ PYRT_FN void pyrt_offer_face(pyrt_best *b, realv t, int k, int f, vec2 bary, rea
                 realv pyrt_u, pyrt_v;                                                       \
                 bool pyrt_some;                                                             \
                 realv pyrt_t = triangle_intersect_at((LR).o, pyrt_sh, tri_r + (size_t)f * 9,  \
-                                                     &pyrt_u, &pyrt_v, &pyrt_some);         \
+                                                     &pyrt_u, &pyrt_v, &pyrt_some,          \
+                                                     (HALF_OPEN));                          \
                 if (!pyrt_some) /* no lane crosses the face: nothing to offer */            \
                     continue;                                                               \
                 __VA_ARGS__                                                                 \
@@ -545,7 +546,7 @@ PYRT_FN void pyrt_closest_object(pyrt_best *best, int k, pyrt_ray r, wvec3 ow, w
         return;
     pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags, real_ray);
     if (PYRT_HAS(PYRT_MESH) && type == PYRT_MESH) {
-        PYRT_MESH_FACES(lr, k, valid, r.t_min, best->t, false, {
+        PYRT_MESH_FACES(lr, k, valid, r.t_min, best->t, false, false, {
             pyrt_offer_face(best, pyrt_t, k, f, v2(pyrt_u, pyrt_v), r.t_min, tri_face, tri_r);
         })
         return;
@@ -815,8 +816,9 @@ PYRT_FN idxv pyrt_tally_object(int k, pyrt_ray r, wvec3 ow, wvec3 dw, maskv acti
         return count;
     pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags, true);
     if (PYRT_HAS(PYRT_MESH) && type == PYRT_MESH) {
+        /* a count: each crossing of the surface once (an any hit: every face, the surest) */
         PYRT_MESH_FACES(lr, k, active, r.t_min, r.t_max, stop && !pyrt_any(active && count == 0),
-                        { count += pyrt_in_window(pyrt_t, r.t_min, r.t_max); })
+                        !stop, { count += pyrt_in_window(pyrt_t, r.t_min, r.t_max); })
         return count;
     }
     if (PYRT_HAS(PYRT_TORUS) && type == PYRT_TORUS && stop)
@@ -912,7 +914,7 @@ __kernel void scene_list(PYRT_SCENE_ARGS, __global const long *offsets, __global
         __global const wide *rec = pyrt_record(obj_r, k);
         pyrt_local_ray lr = pyrt_object_ray(ow, dw, rec, type, flags, true);
         if (PYRT_HAS(PYRT_MESH) && type == PYRT_MESH) {
-            PYRT_MESH_FACES(lr, k, true, r.t_min, r.t_max, false, {
+            PYRT_MESH_FACES(lr, k, true, r.t_min, r.t_max, false, true, {
                 if (pyrt_t_in_window(pyrt_t, r.t_min, r.t_max)) {
                     vec3 n = pyrt_surface(ow, dw, triangle_face_normal(tri_r + (size_t)f * 9),
                                           k, PYRT_MESH, f, pyrt_t,

@@ -68,10 +68,30 @@ PYRT_FN pyrt_shear triangle_shear(vec3 o, vec3 d)
 #define PYRT_EDGES_INSIDE(u, v, w)                                                          \
     (pyrt_max(pyrt_min(pyrt_min(u, v), w), -pyrt_max(pyrt_max(u, v), w)) >= R(0.0))
 
-/* The edge functions and t from the sheared vertices (relative to the origin, permuted). */
+/* Whether a triangle's edge whose edge function is 0 (the ray meets the edge's line) owns the
+ * crossing there: its direction (dx, dy) from the sheared vertex before it to the one after
+ * (B → C for U, C → A for V, A → B for W) lies in the half-open half-plane dy > 0 or (dy = 0,
+ * dx < 0), the directions reversed in a triangle of the other orientation (det < 0). Of two
+ * faces that share an edge and one orientation (a closed mesh's faces on one side of a
+ * crossing), the sheared vertices are the same numbers in both and they run the edge in
+ * opposite directions, so exactly one of them owns it; around a shared vertex exactly one
+ * face owns both its edges there (the top-left rule of rasterisers, here in the ray's
+ * sheared frame). Faces of opposite orientations (a silhouette edge, which the ray only
+ * touches) run it in one direction once normalised: both own it or neither, an even count. */
+PYRT_FN maskv triangle_edge_owned(realv e, realv dx, realv dy, maskv positive)
+{
+    dx = positive ? dx : -dx;
+    dy = positive ? dy : -dy;
+    return e != R(0.0) || dy > R(0.0) || (dy == R(0.0) && dx < R(0.0));
+}
+
+/* The edge functions and t from the sheared vertices (relative to the origin, permuted).
+ * half_open: a ray through a shared edge or vertex crosses one face there, not all of them
+ * (counts and lists of crossings, triangle_edge_owned); else every face whose closed triangle
+ * it meets reports it (closest and any hit: a tie that the tie rules settle). */
 PYRT_FN realv triangle_solve(pyrt_shear sh, realv ax, realv ay, realv az, realv bx, realv by,
                              realv bz, realv cx, realv cy, realv cz, realv *u_out,
-                             realv *v_out, bool *some)
+                             realv *v_out, bool *some, bool half_open)
 {
     realv sz = sh.sz;
     /* Rounding is monotonic and FP_CONTRACT is off (real.h), so each edge function rounded
@@ -104,6 +124,16 @@ PYRT_FN realv triangle_solve(pyrt_shear sh, realv ax, realv ay, realv az, realv 
     }
 #endif
     realv det = u + v + w;
+    if (half_open) {
+        maskv on_edge = inside && (u == R(0.0) || v == R(0.0) || w == R(0.0));
+        if (pyrt_any(on_edge)) {
+            maskv positive = det > R(0.0);
+            maskv owned = triangle_edge_owned(u, cx - bx, cy - by, positive) &&
+                          triangle_edge_owned(v, ax - cx, ay - cy, positive) &&
+                          triangle_edge_owned(w, bx - ax, by - ay, positive);
+            inside = inside && owned;
+        }
+    }
     realv inv_det = R(1.0) / det; /* inf or NaN only where the test fails anyway */
     realv t = (u * (sz * az) + v * (sz * bz) + w * (sz * cz)) * inv_det;
     *u_out = v * inv_det;
@@ -115,7 +145,7 @@ PYRT_FN realv triangle_solve(pyrt_shear sh, realv ax, realv ay, realv az, realv 
  * (a, b, c): t (NaN when it does not cross, whatever the window), and the barycentric u, v;
  * *some: false when no lane crosses (t all NaN, u and v not set). */
 PYRT_FN realv triangle_intersect_at(vec3 o, pyrt_shear sh, __global const real *tri,
-                                    realv *u_out, realv *v_out, bool *some)
+                                    realv *u_out, realv *v_out, bool *some, bool half_open)
 {
     realv sx = sh.sx, sy = sh.sy;
     if (sh.same_o) { /* the vertices relative to the origin once, not per lane: the same
@@ -128,7 +158,8 @@ PYRT_FN realv triangle_intersect_at(vec3 o, pyrt_shear sh, __global const real *
               by = (realv)(tri[3 + ky] - sh.o0y) - sy * bz;
         realv cx = (realv)(tri[6 + kx] - sh.o0x) - sx * cz,
               cy = (realv)(tri[6 + ky] - sh.o0y) - sy * cz;
-        return triangle_solve(sh, ax, ay, az, bx, by, bz, cx, cy, cz, u_out, v_out, some);
+        return triangle_solve(sh, ax, ay, az, bx, by, bz, cx, cy, cz, u_out, v_out, some,
+                              half_open);
     }
     if (sh.uniform) {
         int kx = sh.ux, ky = sh.uy, kz = sh.uz;
@@ -140,7 +171,8 @@ PYRT_FN realv triangle_intersect_at(vec3 o, pyrt_shear sh, __global const real *
               by = ((realv)tri[3 + ky] - sh.o_p.y) - sy * bz;
         realv cx = ((realv)tri[6 + kx] - sh.o_p.x) - sx * cz,
               cy = ((realv)tri[6 + ky] - sh.o_p.y) - sy * cz;
-        return triangle_solve(sh, ax, ay, az, bx, by, bz, cx, cy, cz, u_out, v_out, some);
+        return triangle_solve(sh, ax, ay, az, bx, by, bz, cx, cy, cz, u_out, v_out, some,
+                              half_open);
     }
     idxv kx = sh.kx, ky = sh.ky, kz = sh.kz;
     vec3 pa = v3_sub(v3_uniform(tri), o), pb = v3_sub(v3_uniform(tri + 3), o),
@@ -149,7 +181,8 @@ PYRT_FN realv triangle_intersect_at(vec3 o, pyrt_shear sh, __global const real *
     realv ax = v3_comp(pa, kx) - sx * az, ay = v3_comp(pa, ky) - sy * az;
     realv bx = v3_comp(pb, kx) - sx * bz, by = v3_comp(pb, ky) - sy * bz;
     realv cx = v3_comp(pc, kx) - sx * cz, cy = v3_comp(pc, ky) - sy * cz;
-    return triangle_solve(sh, ax, ay, az, bx, by, bz, cx, cy, cz, u_out, v_out, some);
+    return triangle_solve(sh, ax, ay, az, bx, by, bz, cx, cy, cz, u_out, v_out, some,
+                          half_open);
 }
 
 /* The geometric normal (B − A) × (C − A) of the face whose 9 reals are at v, in every lane
