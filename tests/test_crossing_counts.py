@@ -48,7 +48,8 @@ def test_rays_through_vertices_and_edges_cross_once(dtype, cd, lanes):
     n, listed = _counts_and_lists(scene, -2 * targets, targets, dtype, cd)
     assert (n == 2).all()
     t = listed.t_hit.reshape(-1, 2)
-    assert (t[:, 0] < 2).all() and (t[:, 1] > 2).all()
+    assert (t[:, 0] < 2).all()
+    assert (t[:, 1] > 2).all()
     # the closest hit is unchanged: every face that holds the point may report it
     assert scene.cast_rays(origins=-2 * targets, directions=targets, dtype=dtype,
                            device=cd).hit.all()
@@ -99,4 +100,5 @@ def test_crossing_parity_tells_inside_from_outside(dtype, cd, lanes, rng):
     aim = v[rng.integers(0, len(v), size=len(p))]
     n, _ = _counts_and_lists(scene, p, aim - p, dtype, cd)
     np.testing.assert_array_equal(n % 2 == 1, inside)
-    assert inside.sum() > 20 and (~inside).sum() > 20
+    assert inside.sum() > 20
+    assert (~inside).sum() > 20
