@@ -6,7 +6,7 @@ default when no GPU is present. See the README for the API.
 
 __version__ = "0.1.0"
 
-from . import math
+from . import math, occupancy
 from .camera import primary_rays, spherical_rays
 from .device import ComputeDevice, get_device
 from .errors import (

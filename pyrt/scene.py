@@ -341,6 +341,19 @@ class Scene:
         return list_intersections(self, rays, origins, directions, tmin, tmax, dtype, device,
                                   chunk_size)
 
+    def contains(self, points, *, dtype=np.float32, device: DeviceLike = None,
+                 chunk_size: int | None = None) -> np.ndarray:
+        """True where a point ``(..., 3)`` lies inside some object, by POV-Ray's rules:
+        the solid of a sphere, box, torus, cylinder or cone (open ones too: their capped
+        solid), the half-space opposite a plane's or disc's normal, an infinite cylinder's or
+        cone's interior, tested in float64 in each object's frame; a mesh holds the points
+        from which a ray along ``pyrt.occupancy.MESH_DIRECTION`` crosses it an odd number of
+        times (POV-Ray's ``inside_vector``; exact for closed meshes, ``dtype`` the ray's
+        precision); a triangle holds nothing. Points on a surface may fall either way."""
+        from .occupancy import contains
+
+        return contains(self, points, dtype, device, chunk_size)
+
 
 def _owned(value):
     """A read-only copy of an array (other values as they are)."""

@@ -1,0 +1,115 @@
+"""Scene.contains: which points lie inside the scene's solids, with POV-Ray's `inside` rules.
+
+Analytic objects are tested by their implicit form in object space (float64, the point mapped
+by the inverse of the object's transform), as POV-Ray's `Inside` functions define it
+(../shared/reference/povray-semantics.md): a sphere, box, torus, cylinder and cone hold their
+solid (a cylinder or cone marked `open` still holds its capped solid, as in POV-Ray), a plane
+and a disc the half-space opposite their normal, the infinite cylinder the points within its
+radius of the axis, the infinite cone its nappe; a triangle holds nothing. A mesh holds the
+points from which a ray along `MESH_DIRECTION` crosses its surface an odd number of times
+(POV-Ray's `inside_vector`): exact for closed meshes, since a crossing at a shared edge or
+vertex counts once (kernels/triangle.cl, triangle_edge_owned). Points on a surface may fall
+either way.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .math import _validate
+
+# A fixed direction for the meshes' parity rays, away from the axes and their diagonals (a
+# ray along an axis runs inside the faces of axis-aligned meshes)
+MESH_DIRECTION = np.array([0.5377, 0.6123, 0.5797]) / np.linalg.norm([0.5377, 0.6123, 0.5797])
+
+
+def _dot(a: np.ndarray, b) -> np.ndarray:
+    return a @ np.asarray(b, float)
+
+
+def _sphere(q, p):
+    d = q - p["center"]
+    return np.einsum("ij,ij->i", d, d) < p["radius"] ** 2
+
+
+def _plane(q, p):
+    return _dot(q, p["normal"]) < p["distance"]
+
+
+def _box(q, p):
+    return np.all((q > p["lo"]) & (q < p["hi"]), axis=1)
+
+
+def _frustum(q, base, cap, r_base, r_cap):
+    """Inside the solid between the discs at base and cap, radius linear along the axis."""
+    axis = cap - base
+    s = _dot(q - base, axis) / float(axis @ axis)  # 0 at the base, 1 at the cap
+    across = q - base - s[:, None] * axis
+    radius = r_base + s * (r_cap - r_base)
+    return (s > 0) & (s < 1) & (np.einsum("ij,ij->i", across, across) < radius * radius)
+
+
+def _cylinder(q, p):
+    return _frustum(q, p["base"], p["cap"], p["radius"], p["radius"])
+
+
+def _cone(q, p):
+    return _frustum(q, p["base"], p["cap"], p["base_radius"], p["cap_radius"])
+
+
+def _disc(q, p):
+    return _dot(q - p["center"], p["normal"]) < 0
+
+
+def _torus(q, p):
+    ring = np.hypot(q[:, 0], q[:, 2]) - p["major_radius"]
+    return ring * ring + q[:, 1] ** 2 < p["minor_radius"] ** 2
+
+
+def _infinite_cylinder(q, p):
+    v = q - p["point"]
+    across = v - _dot(v, p["axis"])[:, None] * p["axis"]
+    return np.einsum("ij,ij->i", across, across) < p["radius"] ** 2
+
+
+def _infinite_cone(q, p):
+    v = q - p["apex"]
+    along = _dot(v, p["axis"])
+    across = np.linalg.norm(v - along[:, None] * p["axis"], axis=1)
+    return (along > 0) & (across < along * np.tan(np.radians(p["half_angle_deg"])))
+
+
+INSIDE = {"sphere": _sphere, "plane": _plane, "box": _box, "cylinder": _cylinder,
+          "cone": _cone, "disc": _disc, "torus": _torus,
+          "infinite_cylinder": _infinite_cylinder, "infinite_cone": _infinite_cone,
+          "triangle": lambda q, p: np.zeros(len(q), bool)}
+
+
+def _object_points(points: np.ndarray, transform: np.ndarray | None) -> np.ndarray:
+    if transform is None:
+        return points
+    object_from_world = np.linalg.inv(transform)
+    return points @ object_from_world[:3, :3].T + object_from_world[:3, 3]
+
+
+def contains(scene, points, dtype, device, chunk_size) -> np.ndarray:
+    """See Scene.contains."""
+    p = _validate.as_real_array("points", points, last=(3,))
+    shape = p.shape[:-1]
+    flat = p.reshape(-1, 3)
+    inside = np.zeros(len(flat), bool)
+    meshes = []
+    for k, obj in enumerate(scene.objects):
+        if obj.kind == "mesh":
+            meshes.append(k)
+        elif len(flat):
+            inside |= INSIDE[obj.kind](_object_points(flat, obj.transform), obj.params)
+    if meshes and len(flat):
+        listed = scene.list_intersections(origins=flat, directions=MESH_DIRECTION, dtype=dtype,
+                                          device=device, chunk_size=chunk_size)
+        geom = listed.geometry_ids.astype(np.int64)
+        keep = np.isin(geom, meshes)
+        key = listed.ray_ids[keep] * len(scene.objects) + geom[keep]
+        keys, counts = np.unique(key, return_counts=True)
+        inside[keys[counts % 2 == 1] // len(scene.objects)] = True
+    return inside.reshape(shape)

@@ -1,0 +1,154 @@
+"""Scene.contains: the analytic inside tests against the kernels' crossing parity (a method
+that shares nothing with them: rays from each point in three random directions, whose
+crossings the kernels count), hand-placed points for the half-spaces and the unbounded shapes,
+POV-Ray's own `inside()` for a transformed cone and torus, and meshes against the sphere they
+approximate."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+import pyrt
+from pyrt.math.povray import povray_rotate, povray_translate
+from pyrt.math.transforms import scale
+
+BOUNDED = {
+    "sphere": lambda s, xf: s.add_sphere([0.2, -0.1, 0.3], 0.9, transform=xf),
+    "box": lambda s, xf: s.add_box([-0.7, -0.5, -0.9], [0.8, 0.6, 0.4], transform=xf),
+    "cylinder": lambda s, xf: s.add_cylinder([0, -0.8, 0], [0.3, 0.9, 0.1], 0.5, transform=xf),
+    "cone": lambda s, xf: s.add_cone([0, -0.8, 0], 0.8, [0.1, 0.9, 0.2], 0.2, transform=xf),
+    "torus": lambda s, xf: s.add_torus(0.7, 0.25, transform=xf),
+}
+TRANSFORMS = {"untransformed": None,
+              "transformed": povray_translate([0.3, -0.2, 0.5]) @ povray_rotate([30, 50, 10])
+              @ scale([1.4, 0.8, 1.1])}
+
+
+def _parity(scene, points, rng, dtype):
+    """Inside by the kernels: odd crossing counts along a majority of three random rays."""
+    votes = 0
+    for _ in range(3):
+        d = rng.normal(size=3)
+        votes += scene.count_intersections(origins=points, directions=d, dtype=dtype) % 2
+    return votes >= 2
+
+
+@pytest.mark.parametrize("xf", TRANSFORMS.values(), ids=TRANSFORMS.keys())
+@pytest.mark.parametrize("kind", BOUNDED)
+def test_bounded_solids_agree_with_crossing_parity(kind, xf, rng):
+    s = pyrt.Scene()
+    BOUNDED[kind](s, xf)
+    p = rng.uniform(-2, 2, size=(4000, 3))
+    inside = s.contains(p)
+    np.testing.assert_array_equal(inside, _parity(s, p, rng, np.float64))
+    assert 30 < inside.sum() < 3970
+
+
+def test_open_shapes_hold_their_capped_solid_as_in_povray():
+    s = pyrt.Scene()
+    s.add_cylinder([0, 0, 0], [0, 2, 0], 1.0, open=True)
+    s.add_cone([5, 0, 0], 1.0, [5, 2, 0], 0.5, open=True)
+    p = [[0, 1, 0.9], [0, 1, 1.1], [0, -0.1, 0], [5, 1.9, 0.5], [5, 1.9, 0.6], [5, 0.1, 0.9]]
+    np.testing.assert_array_equal(s.contains(p), [True, False, False, True, False, True])
+
+
+def test_half_spaces_and_unbounded_shapes():
+    s = pyrt.Scene()
+    s.add_plane([0, 2, 0], 1)  # y < 1 (the normal is normalised first)
+    np.testing.assert_array_equal(s.contains([[0, 0.9, 0], [7, 1.1, -3], [1e6, -5, 1e6]]),
+                                  [True, False, True])
+    s = pyrt.Scene()
+    s.add_disc([0, 0, 3], [0, 0, 1], 0.5)  # POV-Ray: the side opposite the normal, z < 3
+    np.testing.assert_array_equal(s.contains([[9, 9, 2.9], [0, 0, 3.1]]), [True, False])
+    s = pyrt.Scene()
+    s.add_infinite_cylinder([1, 0, 0], [0, 0, 2], 0.5)
+    np.testing.assert_array_equal(s.contains([[1.4, 0, 1e5], [1.6, 0, 0], [1, 0.49, -7]]),
+                                  [True, False, True])
+    s = pyrt.Scene()
+    s.add_infinite_cone([0, 0, 0], [0, 1, 0], 45.0, transform=povray_translate([0, 1, 0]))
+    # the nappe the axis points into, apex at y = 1: |x| < y - 1 there
+    np.testing.assert_array_equal(s.contains([[0, 2, 0.9], [0, 2, 1.1], [0, 0, 0.5],
+                                              [300, 302, 0]]), [True, False, False, True])
+    s = pyrt.Scene()
+    s.add_triangle([0, 0, 0], [1, 0, 0], [0, 1, 0])
+    assert not s.contains([[0.2, 0.2, 0.0], [0.2, 0.2, -1e-3]]).any()
+
+
+@pytest.mark.parametrize("lanes", ["packets", "one lane"])
+def test_meshes_by_parity_along_a_fixed_direction(dtype, lanes, rng, monkeypatch):
+    from pyrt import queries
+
+    if lanes == "one lane":
+        monkeypatch.setattr(queries, "lanes", lambda cd, precision="float32": 1)
+    m = trimesh.creation.icosphere(subdivisions=3)
+    s = pyrt.Scene()
+    k = s.add_mesh(np.asarray(m.vertices), np.asarray(m.faces))
+    s.add_instance(k, povray_translate([3, 0, 0]))  # a second sphere, shared faces
+    s.add_sphere([0, 0, 0], 0.5)  # inside the first mesh: overlapping solids
+    p = rng.uniform(-1.5, 4.5, size=(3000, 3)) * [1, 0.4, 0.4]
+    r = np.minimum(np.linalg.norm(p, axis=1), np.linalg.norm(p - [3, 0, 0], axis=1))
+    p = p[(r < 0.95) | (r > 1.05)]  # away from the band between the facets and the sphere
+    np.testing.assert_array_equal(s.contains(p, dtype=dtype), r[(r < 0.95) | (r > 1.05)] < 1)
+    # rays aimed at the mesh's vertices (exactly through them: tests/test_crossing_counts.py)
+    # from just inside and just outside
+    v = np.asarray(m.vertices)
+    assert s.contains(v * 0.97, dtype=dtype).all()
+    assert not s.contains(v * 1.03, dtype=dtype).any()
+
+
+def test_povray_inside_agrees(tmp_path, rng):
+    """POV-Ray's `inside(object, point)` for a transformed cone, torus, box and open
+    cylinder and a disc, written out by the binary (#fopen/#write) and compared with
+    pyrt's."""
+    import shutil
+    import subprocess
+
+    if shutil.which("povray") is None:
+        pytest.fail("povray is not installed (Debian package povray)")
+    xf = povray_translate([0.3, -0.2, 0.5]) @ povray_rotate([30, 50, 10])
+    p = (rng.uniform(-1.2, 1.2, size=(600, 3)) + [0.3, -0.2, 0.5]).round(4)
+    shapes = {"cone { <0, -0.8, 0>, 0.8, <0.1, 0.9, 0.2>, 0.2 rotate <30, 50, 10> "
+              "translate <0.3, -0.2, 0.5> }": lambda s: s.add_cone(
+                  [0, -0.8, 0], 0.8, [0.1, 0.9, 0.2], 0.2, transform=xf),
+              "torus { 0.7, 0.25 rotate <30, 50, 10> translate <0.3, -0.2, 0.5> }":
+                  lambda s: s.add_torus(0.7, 0.25, transform=xf),
+              "box { <-0.7, -0.5, -0.9>, <0.8, 0.6, 0.4> rotate <30, 50, 10> "
+              "translate <0.3, -0.2, 0.5> }": lambda s: s.add_box(
+                  [-0.7, -0.5, -0.9], [0.8, 0.6, 0.4], transform=xf),
+              # the two whose POV-Ray insides surprise: an open cylinder's capped solid, a
+              # disc's half-space
+              "cylinder { <0, -0.8, 0>, <0.3, 0.9, 0.1>, 0.5 open rotate <30, 50, 10> "
+              "translate <0.3, -0.2, 0.5> }": lambda s: s.add_cylinder(
+                  [0, -0.8, 0], [0.3, 0.9, 0.1], 0.5, open=True, transform=xf),
+              "disc { <0.3, -0.2, 0.5>, <0.2, 1, 0.3>, 0.8, 0.2 }": lambda s: s.add_disc(
+                  [0.3, -0.2, 0.5], [0.2, 1, 0.3], 0.8, 0.2)}
+    for i, (sdl, add) in enumerate(shapes.items()):
+        points = ",\n".join(f"<{x}, {y}, {z}>" for x, y, z in p)
+        out = tmp_path / f"inside{i}.txt"
+        pov = tmp_path / f"inside{i}.pov"
+        pov.write_text(f"#declare O = {sdl}\n#declare P = array[{len(p)}] {{ {points} }}\n"
+                       f'#fopen F "{out}" write\n'
+                       f"#for (I, 0, {len(p) - 1}) #write (F, inside(O, P[I]), \"\\n\") #end\n"
+                       "#fclose F\ncamera { location <0, 0, -5> look_at 0 }\n")
+        subprocess.run(["povray", "-D", "+W8", "+H8", f"+I{pov}", f"+O{tmp_path / 'x.png'}",
+                        "+FN", "-GA"], check=True, capture_output=True, cwd=tmp_path,
+                       timeout=60)
+        theirs = np.array([float(x) > 0.5 for x in out.read_text().split()])
+        assert len(theirs) == len(p)
+        assert 10 < theirs.sum() < len(p) - 10
+        s = pyrt.Scene()
+        add(s)
+        np.testing.assert_array_equal(s.contains(p), theirs)
+
+
+def test_bad_points():
+    s = pyrt.Scene()
+    s.add_sphere([0, 0, 0], 1)
+    with pytest.raises(ValueError, match=r"points must have shape \(\.\.\., 3\)"):
+        s.contains(np.zeros((4, 2)))
+    with pytest.raises(ValueError, match="points must be finite"):
+        s.contains([[0, 0, np.nan]])
+    with pytest.raises(TypeError, match="points must be numeric"):
+        s.contains("origin")
