@@ -8,8 +8,9 @@ and a disc the half-space opposite their normal, the infinite cylinder the point
 radius of the axis, the infinite cone its nappe; a triangle holds nothing. A mesh holds the
 points from which a ray along `MESH_DIRECTION` crosses its surface an odd number of times
 (POV-Ray's `inside_vector`): exact for closed meshes, since a crossing at a shared edge or
-vertex counts once (kernels/triangle.cl, triangle_edge_owned). Points on a surface may fall
-either way.
+vertex counts once (kernels/triangle.cl, triangle_edge_owned); with nsamples rays in as many
+directions, a majority of them (for meshes with holes or cracks). Points on a surface may
+fall either way.
 """
 
 from __future__ import annotations
@@ -85,6 +86,16 @@ INSIDE = {"sphere": _sphere, "plane": _plane, "box": _box, "cylinder": _cylinder
           "triangle": lambda q, p: np.zeros(len(q), bool)}
 
 
+def mesh_directions(n: int) -> np.ndarray:
+    """The n parity directions (n, 3), unit: MESH_DIRECTION first, then points of a golden
+    spiral on the sphere turned so that none lies along an axis."""
+    i = np.arange(1, n) + 0.5
+    z = 1 - 2 * i / n
+    phi = i * np.pi * (3 - np.sqrt(5)) + 0.3
+    rest = np.stack([np.sqrt(1 - z * z) * np.cos(phi), z, np.sqrt(1 - z * z) * np.sin(phi)], 1)
+    return np.concatenate([MESH_DIRECTION[None], rest])
+
+
 def _object_points(points: np.ndarray, transform: np.ndarray | None) -> np.ndarray:
     if transform is None:
         return points
@@ -92,8 +103,13 @@ def _object_points(points: np.ndarray, transform: np.ndarray | None) -> np.ndarr
     return points @ object_from_world[:3, :3].T + object_from_world[:3, 3]
 
 
-def contains(scene, points, dtype, device, chunk_size) -> np.ndarray:
+def contains(scene, points, dtype, device, chunk_size, nsamples: int = 1) -> np.ndarray:
     """See Scene.contains."""
+    if isinstance(nsamples, bool) or not isinstance(nsamples, (int, np.integer)):
+        raise TypeError(f"nsamples must be an odd positive integer, not {nsamples!r}")
+    if nsamples < 1 or nsamples % 2 == 0:
+        raise ValueError(f"nsamples must be an odd positive integer (a majority vote), "
+                         f"got {nsamples}")
     p = _validate.as_real_array("points", points, last=(3,))
     shape = p.shape[:-1]
     flat = p.reshape(-1, 3)
@@ -105,11 +121,16 @@ def contains(scene, points, dtype, device, chunk_size) -> np.ndarray:
         elif len(flat):
             inside |= INSIDE[obj.kind](_object_points(flat, obj.transform), obj.params)
     if meshes and len(flat):
-        listed = scene.list_intersections(origins=flat, directions=MESH_DIRECTION, dtype=dtype,
-                                          device=device, chunk_size=chunk_size)
-        geom = listed.geometry_ids.astype(np.int64)
-        keep = np.isin(geom, meshes)
-        key = listed.ray_ids[keep] * len(scene.objects) + geom[keep]
-        keys, counts = np.unique(key, return_counts=True)
-        inside[keys[counts % 2 == 1] // len(scene.objects)] = True
+        n_obj = len(scene.objects)
+        votes = np.zeros((len(flat), n_obj), np.int32)  # per point and mesh: odd rays
+        for d in mesh_directions(int(nsamples)):
+            listed = scene.list_intersections(origins=flat, directions=d, dtype=dtype,
+                                              device=device, chunk_size=chunk_size)
+            geom = listed.geometry_ids.astype(np.int64)
+            keep = np.isin(geom, meshes)
+            keys, counts = np.unique(listed.ray_ids[keep] * n_obj + geom[keep],
+                                     return_counts=True)
+            odd = keys[counts % 2 == 1]
+            votes[odd // n_obj, odd % n_obj] += 1
+        inside |= (votes > nsamples // 2).any(axis=1)
     return inside.reshape(shape)

@@ -326,7 +326,9 @@ class Scene:
     def count_intersections(self, rays=None, *, origins=None, directions=None, tmin=0.0,
                             tmax=np.inf, dtype=np.float32, device: DeviceLike = None,
                             chunk_size: int | None = None) -> np.ndarray:
-        """The number of surface crossings with t in (tmin, tmax), int32."""
+        """The number of surface crossings with t in (tmin, tmax), int32. A ray through a
+        mesh's shared edge or vertex crosses its surface once there and counts once (where it
+        only touches a ridge from outside: 0 or 2), so that parity tells inside from outside."""
         from .queries import count_intersections
 
         return count_intersections(self, rays, origins, directions, tmin, tmax, dtype, device,
@@ -335,24 +337,34 @@ class Scene:
     def list_intersections(self, rays=None, *, origins=None, directions=None, tmin=0.0,
                            tmax=np.inf, dtype=np.float32, device: DeviceLike = None,
                            chunk_size: int | None = None) -> Intersections:
-        """Every crossing with t in (tmin, tmax), as CSR arrays; see :class:`Intersections`."""
+        """Every crossing with t in (tmin, tmax), as CSR arrays; see :class:`Intersections`.
+        The crossings count_intersections counts: one at a mesh's shared edge or vertex."""
         from .queries import list_intersections
 
         return list_intersections(self, rays, origins, directions, tmin, tmax, dtype, device,
                                   chunk_size)
 
-    def contains(self, points, *, dtype=np.float32, device: DeviceLike = None,
-                 chunk_size: int | None = None) -> np.ndarray:
+    def contains(self, points, *, nsamples: int = 1, dtype=np.float32,
+                 device: DeviceLike = None, chunk_size: int | None = None) -> np.ndarray:
         """True where a point ``(..., 3)`` lies inside some object, by POV-Ray's rules:
         the solid of a sphere, box, torus, cylinder or cone (open ones too: their capped
         solid), the half-space opposite a plane's or disc's normal, an infinite cylinder's or
         cone's interior, tested in float64 in each object's frame; a mesh holds the points
         from which a ray along ``pyrt.occupancy.MESH_DIRECTION`` crosses it an odd number of
         times (POV-Ray's ``inside_vector``; exact for closed meshes, ``dtype`` the ray's
-        precision); a triangle holds nothing. Points on a surface may fall either way."""
+        precision); ``nsamples`` (odd) rays in as many directions vote for meshes with holes
+        or cracks (``occupancy.mesh_directions``); a triangle holds nothing. Points on a
+        surface may fall either way."""
         from .occupancy import contains
 
-        return contains(self, points, dtype, device, chunk_size)
+        return contains(self, points, dtype, device, chunk_size, nsamples)
+
+    def compute_occupancy(self, points, *, nsamples: int = 1, dtype=np.float32,
+                          device: DeviceLike = None, chunk_size: int | None = None
+                          ) -> np.ndarray:
+        """Open3D's name for :meth:`contains` (the same bool array; Open3D's is 0/1 float)."""
+        return self.contains(points, nsamples=nsamples, dtype=dtype, device=device,
+                             chunk_size=chunk_size)
 
 
 def _owned(value):

@@ -98,6 +98,28 @@ def test_meshes_by_parity_along_a_fixed_direction(dtype, lanes, rng, monkeypatch
     assert not s.contains(v * 1.03, dtype=dtype).any()
 
 
+def test_votes_bridge_a_hole_in_a_mesh(rng):
+    """An icosphere with a cap cut off (y > 0.85): one parity ray per point is wrong where it
+    leaves through the hole (the default direction points up), a majority of 7 is wrong only
+    for points that see the hole along most of them."""
+    m = trimesh.creation.icosphere(subdivisions=3)
+    s = pyrt.Scene()
+    s.add_mesh(np.asarray(m.vertices), np.asarray(m.faces)[m.triangles_center[:, 1] < 0.85])
+    p = rng.uniform(-1, 1, size=(3000, 3))
+    p = p[np.linalg.norm(p, axis=1) < 0.9]  # all inside the sphere
+    wrong = {n: int((~s.contains(p, nsamples=n)).sum()) for n in (1, 7)}
+    assert wrong[1] > 0.05 * len(p)
+    assert wrong[7] < 0.01 * len(p)
+    dirs = pyrt.occupancy.mesh_directions(7)
+    np.testing.assert_allclose(np.linalg.norm(dirs, axis=1), 1)
+    assert np.abs(dirs).max() < 0.999  # none along an axis
+    # a closed mesh: the same answer whatever the number of rays
+    closed = pyrt.Scene()
+    closed.add_mesh(np.asarray(m.vertices), np.asarray(m.faces))
+    np.testing.assert_array_equal(closed.contains(p, nsamples=5), closed.contains(p))
+    np.testing.assert_array_equal(closed.compute_occupancy(p), closed.contains(p))
+
+
 def test_povray_inside_agrees(tmp_path, rng):
     """POV-Ray's `inside(object, point)` for a transformed cone, torus, box and open
     cylinder and a disc, written out by the binary (#fopen/#write) and compared with
@@ -152,3 +174,7 @@ def test_bad_points():
         s.contains([[0, 0, np.nan]])
     with pytest.raises(TypeError, match="points must be numeric"):
         s.contains("origin")
+    with pytest.raises(ValueError, match="nsamples must be an odd positive integer"):
+        s.contains([[0, 0, 0]], nsamples=2)
+    with pytest.raises(TypeError, match="nsamples must be an odd positive integer"):
+        s.contains([[0, 0, 0]], nsamples=1.0)
