@@ -177,7 +177,8 @@ def spherical_rays(origin, azimuth_deg, elevation_deg, *, grid: bool = True,
     direction = cos(el)·(cos(az)·f + sin(az)·r) + sin(el)·u with f, r, u the orthonormal frame
     from ``forward`` and ``up`` (``up`` is made perpendicular to ``forward``). ``grid=True``:
     every elevation with every azimuth, shape ``(len(elevation), len(azimuth), 6)`` (row k is
-    elevation k, so a descending table gives an image's top row first); ``grid=False``: the
+    elevation k, so a descending table gives an image's top row first; a scalar is a table
+    of one); ``grid=False``: the
     two broadcast against each other (one pair a ray), shape ``(..., 6)``."""
     o = _finite_vector("origin", origin)
     f = _finite_vector("forward", forward)
@@ -186,6 +187,8 @@ def spherical_rays(origin, azimuth_deg, elevation_deg, *, grid: bool = True,
     if np.any(np.abs(el) > 90):
         raise ValueError("elevation_deg must lie in [-90, 90] degrees")
     if grid:
+        # a lone angle is a table of one (one channel, one bearing)
+        az, el = np.atleast_1d(az), np.atleast_1d(el)
         if az.ndim != 1 or el.ndim != 1:
             raise ValueError("with grid=True, azimuth_deg and elevation_deg must be 1-D "
                              f"(got shapes {az.shape} and {el.shape}); pass grid=False for "

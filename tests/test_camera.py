@@ -332,6 +332,12 @@ def test_spherical_rays_pairs_frames_and_bad_input():
     tilted = pyrt.spherical_rays([0, 0, 0], [0], [90], up=(0, 1, 1), forward=(0, 0, 1),
                                  dtype=np.float64)
     np.testing.assert_allclose(tilted[0, 0, 3:], [0, 1, 0], atol=1e-15)
+    # a scalar angle in a grid is a table of one: one channel swept, one bearing tilted
+    sweep = pyrt.spherical_rays([0, 0, 0], [0, 90], 30.0, dtype=np.float64)
+    assert sweep.shape == (1, 2, 6)
+    c, s = np.cos(np.radians(30)), np.sin(np.radians(30))
+    np.testing.assert_allclose(sweep[0, :, 3:], [[0, s, c], [c, s, 0]], atol=1e-15)
+    assert pyrt.spherical_rays([0, 0, 0], 45, [0, 10, 20]).shape == (3, 1, 6)
     for kwargs, error, match in (
             ({"origin": [0, 0]}, ValueError, "origin must be 3 finite numbers"),
             ({"elevation_deg": [95]}, ValueError, r"elevation_deg must lie in \[-90, 90\]"),
