@@ -145,10 +145,10 @@ class _Launch:
     its per-ray outputs back with :meth:`restore`."""
 
     def __init__(self, scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
-                 reorder: bool = False):
+                 reorder: bool = False, active=None):
         self.dt, precision = resolve_dtype(dtype)
         self.batch: RayBatch = ray_batch(rays, origins, directions, tmin, tmax, self.dt,
-                                         scene.world_shift())
+                                         scene.world_shift(), active)
         self.out_dt = self.dt  # the results' dtype (the asked one)
         self.n = self.batch.n
         self.order = None
@@ -301,9 +301,9 @@ def _as_asked(arrays: list[np.ndarray], job: _Launch, surface: bool) -> list[np.
 
 
 def cast_rays(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
-              surface: bool = True) -> Hits:
+              surface: bool = True, active=None) -> Hits:
     job = _Launch(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
-                  reorder=True)
+                  reorder=True, active=active)
     out, block = _hit_arrays(job.n, job.dt, surface, job)
     if job.n:
         def launch(s, e):
@@ -317,9 +317,10 @@ def cast_rays(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk
     return _hits(_as_asked(out, job, surface), job.batch.shape, surface)
 
 
-def test_occlusions(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size):
+def test_occlusions(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
+                    active=None):
     job = _Launch(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
-                  reorder=True)
+                  reorder=True, active=active)
     out = np.zeros(job.n, np.uint8)
     if job.n:
         job.trace(lambda s, e: job.run("scene_any_hit", s, e, [out[s:e]]))
@@ -327,8 +328,10 @@ def test_occlusions(scene, rays, origins, directions, tmin, tmax, dtype, device,
     return out.view(bool).reshape(job.batch.shape)
 
 
-def count_intersections(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size):
+def count_intersections(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
+                        active=None):
     job = _Launch(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
+                  active=active,
                   reorder=True)
     return _counts(job).reshape(job.batch.shape)
 
@@ -342,8 +345,9 @@ def _counts(job: _Launch) -> np.ndarray:
 
 
 def list_intersections(scene, rays, origins, directions, tmin, tmax, dtype, device,
-                       chunk_size) -> Intersections:
-    job = _Launch(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size)
+                       chunk_size, active=None) -> Intersections:
+    job = _Launch(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
+                  active=active)
     counts = _counts(job)
     splits = np.zeros(job.n + 1, np.int64)
     np.cumsum(counts, out=splits[1:])

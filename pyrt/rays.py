@@ -115,10 +115,31 @@ def _moved(arr: np.ndarray, shift: np.ndarray | None, dtype, columns=slice(None)
     return _shifted(arr, shift, dtype, columns), None
 
 
+def _masked(window: Source, active, shape: tuple[int, ...], dtype) -> Source:
+    """The windows' ends with the rays where ``active`` is False closed (−inf: such a ray
+    meets nothing, so it gets the miss outputs and no walk)."""
+    if isinstance(active, (str, bytes)):
+        raise TypeError("active must be a bool array of the rays' shape, not a string")
+    a = np.asarray(active)
+    if a.dtype != np.bool_:
+        raise TypeError(f"active must be a bool array of the rays' shape {shape}, got dtype "
+                        f"{a.dtype}")
+    try:
+        a = np.broadcast_to(a, shape)
+    except ValueError:
+        raise ValueError(f"active must be a bool scalar or an array of the rays' shape {shape}, "
+                         f"got shape {a.shape}") from None
+    ends = np.broadcast_to(window.rows.reshape(-1)[0] if window.stride == 0
+                           else window.rows.reshape(shape), shape)
+    closed = np.where(a, ends, np.asarray(-np.inf, dtype)).astype(dtype, copy=False)
+    return Source(np.ascontiguousarray(closed.reshape(-1)), 1, 0)
+
+
 def ray_batch(rays, origins, directions, tmin, tmax, dtype,
-              shift: np.ndarray | None = None) -> RayBatch:
+              shift: np.ndarray | None = None, active=None) -> RayBatch:
     """Validate and pack the ray arguments (see Scene.cast_rays); origins less ``shift``
-    (the scene's world_shift), as computed in float64 (here or by the kernels)."""
+    (the scene's world_shift), as computed in float64 (here or by the kernels); ``active``
+    (None or bools of the rays' shape): the rays to trace, the others miss."""
     as_given = dtype if shift is None else None  # with a shift, _moved converts
     if rays is not None:
         if origins is not None or directions is not None:
@@ -146,8 +167,10 @@ def ray_batch(rays, origins, directions, tmin, tmax, dtype,
         o, left = _moved(o, shift, dtype)
         o_src, d_src = _vectors("origins", o, shape), _vectors("directions", d, shape)
     n = math.prod(shape)
-    return RayBatch(shape, n, o_src, d_src, _window("tmin", tmin, shape, dtype),
-                    _window("tmax", tmax, shape, dtype), left)
+    t_max = _window("tmax", tmax, shape, dtype)
+    if active is not None:
+        t_max = _masked(t_max, active, shape, dtype)
+    return RayBatch(shape, n, o_src, d_src, _window("tmin", tmin, shape, dtype), t_max, left)
 
 
 def widened(batch: RayBatch, dtype) -> RayBatch:

@@ -304,45 +304,47 @@ class Scene:
     # -- queries -------------------------------------------------------------------------------
     def cast_rays(self, rays=None, *, origins=None, directions=None, tmin=0.0, tmax=np.inf,
                   dtype=np.float32, device: DeviceLike = None, chunk_size: int | None = None,
-                  surface: bool = True) -> Hits:
+                  surface: bool = True, active=None) -> Hits:
         """The closest crossing of each ray with t in (tmin, tmax); see :class:`Hits`.
 
         ``surface=False`` skips the normals, uvs and front_face (only t_hit, hit, geometry_ids
-        and primitive_ids): for visibility and range queries that need no more."""
+        and primitive_ids): for visibility and range queries that need no more. ``active``
+        (every query): None, or bools of the rays' shape; the rays where it is False are not
+        traced and get the miss outputs (Mitsuba's ``active`` lanes)."""
         from .queries import cast_rays
 
         return cast_rays(self, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
-                         surface=_flag("surface", surface))
+                         surface=_flag("surface", surface), active=active)
 
     def test_occlusions(self, rays=None, *, origins=None, directions=None, tmin=0.0,
                         tmax=np.inf, dtype=np.float32, device: DeviceLike = None,
-                        chunk_size: int | None = None) -> np.ndarray:
+                        chunk_size: int | None = None, active=None) -> np.ndarray:
         """True where any crossing has t in (tmin, tmax) (each ray stops at its first)."""
         from .queries import test_occlusions
 
         return test_occlusions(self, rays, origins, directions, tmin, tmax, dtype, device,
-                               chunk_size)
+                               chunk_size, active=active)
 
     def count_intersections(self, rays=None, *, origins=None, directions=None, tmin=0.0,
                             tmax=np.inf, dtype=np.float32, device: DeviceLike = None,
-                            chunk_size: int | None = None) -> np.ndarray:
+                            chunk_size: int | None = None, active=None) -> np.ndarray:
         """The number of surface crossings with t in (tmin, tmax), int32. A ray through a
         mesh's shared edge or vertex crosses its surface once there and counts once (where it
         only touches a ridge from outside: 0 or 2), so that parity tells inside from outside."""
         from .queries import count_intersections
 
         return count_intersections(self, rays, origins, directions, tmin, tmax, dtype, device,
-                                   chunk_size)
+                                   chunk_size, active=active)
 
     def list_intersections(self, rays=None, *, origins=None, directions=None, tmin=0.0,
                            tmax=np.inf, dtype=np.float32, device: DeviceLike = None,
-                           chunk_size: int | None = None) -> Intersections:
+                           chunk_size: int | None = None, active=None) -> Intersections:
         """Every crossing with t in (tmin, tmax), as CSR arrays; see :class:`Intersections`.
         The crossings count_intersections counts: one at a mesh's shared edge or vertex."""
         from .queries import list_intersections
 
         return list_intersections(self, rays, origins, directions, tmin, tmax, dtype, device,
-                                  chunk_size)
+                                  chunk_size, active=active)
 
     def contains(self, points, *, nsamples: int = 1, dtype=np.float32,
                  device: DeviceLike = None, chunk_size: int | None = None) -> np.ndarray:
