@@ -67,8 +67,8 @@ def test_active_broadcasts_and_bad_masks():
     np.testing.assert_array_equal(rows, [[2] * 4, [0] * 4])
     for bad, error, match in (
             ([1, 0, 1, 0], TypeError, "active must be a bool array"),
-            (np.ones(3, bool), ValueError, r"active must be a bool scalar or an array of the "
-                                           r"rays' shape \(4,\)"),
+            (np.ones(3, bool), ValueError,
+             r"active must be a bool scalar or an array of the rays' shape \(4,\)"),
             ("all", TypeError, "active must be a bool array")):
         with pytest.raises(error, match=match):
             s.cast_rays(origins=[0, 0, 0], directions=d, active=bad)
