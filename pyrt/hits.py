@@ -57,7 +57,9 @@ class Hits(_Result):
       parametrisation documented per primitive otherwise; 0 on a miss;
     - ``primitive_normals`` (S, 3): unit, world space, geometric, outward, not flipped toward
       the ray; 0 on a miss;
-    - ``front_face`` (S) bool: ``dot(d, n) < 0`` (False on a miss).
+    - ``front_face`` (S) bool: ``dot(d, n) < 0`` (False on a miss);
+    - ``points`` (S, 3), with ``cast_rays(..., return_points=True)`` only: o + t·d in world
+      space, computed in float64 from the rays as given, then in t's dtype; NaN on a miss.
 
     ``cast_rays(..., surface=False)`` computes only the first four (about twice as fast for the
     sphere); asking for the others then raises an error that says so.
@@ -74,7 +76,13 @@ class Hits(_Result):
         if key in self.SURFACE_KEYS and not self._surface:
             return (f"{key} was not computed: cast_rays(..., surface=False) returns t_hit, hit, "
                     "geometry_ids and primitive_ids only (use surface=True)")
+        if key == "points":
+            return "points was not computed: ask cast_rays(..., return_points=True)"
         return f"Hits has no field {key!r}"
+
+    def with_points(self, points: np.ndarray) -> Hits:
+        """The same hits with ``points`` added."""
+        return Hits({**self._data, "points": points}, surface=self._surface)
 
 
 class Intersections(_Result):

@@ -304,17 +304,20 @@ class Scene:
     # -- queries -------------------------------------------------------------------------------
     def cast_rays(self, rays=None, *, origins=None, directions=None, tmin=0.0, tmax=np.inf,
                   dtype=np.float32, device: DeviceLike = None, chunk_size: int | None = None,
-                  surface: bool = True, active=None) -> Hits:
+                  surface: bool = True, active=None, return_points: bool = False) -> Hits:
         """The closest crossing of each ray with t in (tmin, tmax); see :class:`Hits`.
 
         ``surface=False`` skips the normals, uvs and front_face (only t_hit, hit, geometry_ids
         and primitive_ids): for visibility and range queries that need no more. ``active``
         (every query): None, or bools of the rays' shape; the rays where it is False are not
-        traced and get the miss outputs (Mitsuba's ``active`` lanes)."""
+        traced and get the miss outputs (Mitsuba's ``active`` lanes). ``return_points=True``
+        adds ``points``, o + t·d (float64 arithmetic on the rays as given, NaN on a miss)."""
         from .queries import cast_rays
 
-        return cast_rays(self, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
+        points = _flag("return_points", return_points)
+        hits = cast_rays(self, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
                          surface=_flag("surface", surface), active=active)
+        return hits.with_points(_hit_points(rays, origins, directions, hits)) if points else hits
 
     def test_occlusions(self, rays=None, *, origins=None, directions=None, tmin=0.0,
                         tmax=np.inf, dtype=np.float32, device: DeviceLike = None,
@@ -367,6 +370,20 @@ class Scene:
         """Open3D's name for :meth:`contains` (the same bool array; Open3D's is 0/1 float)."""
         return self.contains(points, nsamples=nsamples, dtype=dtype, device=device,
                              chunk_size=chunk_size)
+
+
+def _hit_points(rays, origins, directions, hits: Hits) -> np.ndarray:
+    """o + t·d for each hit in float64 (the rays already passed the query's checks), NaN on a
+    miss, in t's dtype."""
+    if rays is not None:
+        r = np.asarray(rays, np.float64)
+        o, d = r[..., :3], r[..., 3:]
+    else:
+        o, d = np.asarray(origins, np.float64), np.asarray(directions, np.float64)
+    shape = hits.t_hit.shape + (3,)
+    t = np.where(hits.hit, hits.t_hit.astype(np.float64), np.nan)[..., None]
+    p = np.broadcast_to(o, shape) + t * np.broadcast_to(d, shape)
+    return p.astype(hits.t_hit.dtype)
 
 
 def _owned(value):
