@@ -331,8 +331,7 @@ def test_occlusions(scene, rays, origins, directions, tmin, tmax, dtype, device,
 def count_intersections(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
                         active=None):
     job = _Launch(scene, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
-                  active=active,
-                  reorder=True)
+                  reorder=True, active=active)
     return _counts(job).reshape(job.batch.shape)
 
 
