@@ -96,6 +96,25 @@ def mesh_directions(n: int) -> np.ndarray:
     return np.concatenate([MESH_DIRECTION[None], rest])
 
 
+def _world_box(vertices: np.ndarray, transform: np.ndarray | None):
+    """A world box (lo, hi) holding the mesh: its vertices' box, or that box's corners
+    transformed."""
+    lo, hi = vertices.min(axis=0), vertices.max(axis=0)
+    if transform is not None:
+        corners = np.array([[(hi if k >> a & 1 else lo)[a] for a in range(3)] for k in range(8)])
+        world = corners @ transform[:3, :3].T + transform[:3, 3]
+        lo, hi = world.min(axis=0), world.max(axis=0)
+    pad = 1e-9 * (np.abs(lo) + np.abs(hi) + (hi - lo))  # rounding of the transform
+    return lo - pad, hi + pad
+
+
+def _cells(points: np.ndarray, lo: np.ndarray, hi: np.ndarray, n: int = 32) -> np.ndarray:
+    """Each point's cell of an n^3 grid over the box, raster order (uint16: a radix sort)."""
+    q = ((points - lo) * ((n - 1e-6) / np.maximum(hi - lo, 1e-300))).astype(np.uint16)
+    np.minimum(q, n - 1, out=q)
+    return (q[:, 0] * n + q[:, 1]) * n + q[:, 2]
+
+
 def _object_points(points: np.ndarray, transform: np.ndarray | None) -> np.ndarray:
     if transform is None:
         return points
@@ -120,7 +139,21 @@ def contains(scene, points, dtype, device, chunk_size, nsamples: int = 1) -> np.
             meshes.append(k)
         elif len(flat):
             inside |= INSIDE[obj.kind](_object_points(flat, obj.transform), obj.params)
-    if meshes and len(flat):
+    if meshes == [0] and len(scene.objects) == 1 and len(flat):  # a lone mesh: its counts
+        mesh = scene.objects[0]
+        lo, hi = _world_box(mesh.params["vertices"], mesh.transform)
+        near = np.flatnonzero(np.all((flat >= lo) & (flat <= hi), axis=1))  # the others: out
+        # parallel rays from points sorted by the cell of a 32^3 grid over the mesh's box hold
+        # neighbours in one packet, which share BVH paths (2^20 random points at an 82k-face
+        # icosphere: their counts 0.24 -> 0.08 s, the sort 0.02 s)
+        order = near[np.argsort(_cells(flat[near], lo, hi), kind="stable")]
+        ordered = flat[order]
+        odd = np.zeros(len(order), np.int32)
+        for d in mesh_directions(int(nsamples)):
+            odd += scene.count_intersections(origins=ordered, directions=d, dtype=dtype,
+                                             device=device, chunk_size=chunk_size) % 2
+        inside[order] |= odd > nsamples // 2
+    elif meshes and len(flat):
         n_obj = len(scene.objects)
         votes = np.zeros((len(flat), n_obj), np.int32)  # per point and mesh: odd rays
         for d in mesh_directions(int(nsamples)):

@@ -98,6 +98,27 @@ def test_meshes_by_parity_along_a_fixed_direction(dtype, lanes, rng, monkeypatch
     assert not s.contains(v * 1.03, dtype=dtype).any()
 
 
+@pytest.mark.parametrize("xf", TRANSFORMS.values(), ids=TRANSFORMS.keys())
+def test_a_lone_mesh_takes_the_counts_path_with_the_same_answers(dtype, xf, rng):
+    """A scene of one mesh is answered from its crossing counts (points outside its box
+    skipped, the others sorted by grid cell): the same answers as the general path (the mesh
+    beside a sphere far away) and as the sphere the mesh approximates, mapped back."""
+    m = trimesh.creation.icosphere(subdivisions=3)
+    lone, pair = pyrt.Scene(), pyrt.Scene()
+    for s in (lone, pair):
+        s.add_mesh(np.asarray(m.vertices), np.asarray(m.faces), transform=xf)
+    pair.add_sphere([1e3, 0, 0], 1.0)
+    world = rng.uniform(-2.5, 2.5, size=(5000, 3))
+    local = world if xf is None else world @ np.linalg.inv(xf)[:3, :3].T + \
+        np.linalg.inv(xf)[:3, 3]
+    r = np.linalg.norm(local, axis=1)
+    world, r = world[(r < 0.95) | (r > 1.05)], r[(r < 0.95) | (r > 1.05)]
+    got = lone.contains(world, dtype=dtype)
+    np.testing.assert_array_equal(got, r < 1)
+    np.testing.assert_array_equal(got, pair.contains(world, dtype=dtype))
+    assert 100 < got.sum() < len(got) - 100
+
+
 def test_votes_bridge_a_hole_in_a_mesh(rng):
     """An icosphere with a cap cut off (y > 0.85): one parity ray per point is wrong where it
     leaves through the hole (the default direction points up), a majority of 7 is wrong only
