@@ -154,16 +154,24 @@ def contains(scene, points, dtype, device, chunk_size, nsamples: int = 1) -> np.
                                              device=device, chunk_size=chunk_size) % 2
         inside[order] |= odd > nsamples // 2
     elif meshes and len(flat):
+        # the same for several meshes (or a mesh among other objects), from the crossings'
+        # geometry ids: votes kept sparse, as the (point, mesh) keys with an odd count along
+        # a ray, so that memory follows the crossings, not points x objects
+        boxes = [_world_box(scene.objects[k].params["vertices"], scene.objects[k].transform)
+                 for k in meshes]
+        lo, hi = np.min([b[0] for b in boxes], axis=0), np.max([b[1] for b in boxes], axis=0)
+        near = np.flatnonzero(np.all((flat >= lo) & (flat <= hi), axis=1))
+        order = near[np.argsort(_cells(flat[near], lo, hi), kind="stable")]
         n_obj = len(scene.objects)
-        votes = np.zeros((len(flat), n_obj), np.int32)  # per point and mesh: odd rays
+        odd_keys = []
         for d in mesh_directions(int(nsamples)):
-            listed = scene.list_intersections(origins=flat, directions=d, dtype=dtype,
+            listed = scene.list_intersections(origins=flat[order], directions=d, dtype=dtype,
                                               device=device, chunk_size=chunk_size)
             geom = listed.geometry_ids.astype(np.int64)
             keep = np.isin(geom, meshes)
             keys, counts = np.unique(listed.ray_ids[keep] * n_obj + geom[keep],
                                      return_counts=True)
-            odd = keys[counts % 2 == 1]
-            votes[odd // n_obj, odd % n_obj] += 1
-        inside |= (votes > nsamples // 2).any(axis=1)
+            odd_keys.append(keys[counts % 2 == 1])
+        keys, votes = np.unique(np.concatenate(odd_keys), return_counts=True)
+        inside[order[keys[votes > nsamples // 2] // n_obj]] = True
     return inside.reshape(shape)

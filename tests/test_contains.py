@@ -131,6 +131,12 @@ def test_votes_bridge_a_hole_in_a_mesh(rng):
     wrong = {n: int((~s.contains(p, nsamples=n)).sum()) for n in (1, 7)}
     assert wrong[1] > 0.05 * len(p)
     assert wrong[7] < 0.01 * len(p)
+    # the general path (the mesh beside a sphere far away) votes alike
+    pair = pyrt.Scene()
+    pair.add_mesh(np.asarray(m.vertices), np.asarray(m.faces)[m.triangles_center[:, 1] < 0.85])
+    pair.add_sphere([1e3, 0, 0], 1.0)
+    for n in (1, 7):
+        np.testing.assert_array_equal(pair.contains(p, nsamples=n), s.contains(p, nsamples=n))
     dirs = pyrt.occupancy.mesh_directions(7)
     np.testing.assert_allclose(np.linalg.norm(dirs, axis=1), 1)
     assert np.abs(dirs).max() < 0.999  # none along an axis
