@@ -6,10 +6,9 @@ turns, medians of 5 (quick: 3).
 Mesh: ``trimesh.creation.icosphere(subdivisions=6)`` (81,920 faces, radius 1). Points: 2^20
 uniform in [-1.3, 1.3]^3 (quick: 2^18), and the reference is the sphere they approximate
 (|p| < 1), leaving out the band 0.995 < |p| < 1.005 that holds the facets. Then the hard
-points: from points inside and outside the mesh, toward every vertex, one point each placed
-so that its parity ray runs exactly through the vertex for pyrt (along
-``pyrt.occupancy.MESH_DIRECTION``): what a count that counts a vertex once per face gets
-wrong. Peers ray along their own directions, so their hard points are only ordinary points
+points: for every vertex, the point 0.3 before it along ``pyrt.occupancy.MESH_DIRECTION``
+(inside or outside the sphere, as the vertex lies), whose parity ray for pyrt runs through
+the vertex: what a count that counts a vertex once per face gets wrong. Peers ray along their own directions, so their hard points are only ordinary points
 near vertices; the report gives each tool's wrong answers on both sets.
 """
 
@@ -46,7 +45,7 @@ def _peers(v, f):
     return out
 
 
-def hard_points(v: np.ndarray, rng) -> tuple[np.ndarray, np.ndarray]:
+def hard_points(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Points whose parity ray along MESH_DIRECTION passes through a vertex, and whether each
     lies inside the sphere (those 0.3 before the vertex along the ray toward it from inside,
     0.3 past it from outside)."""
@@ -71,7 +70,7 @@ def main(argv=None) -> None:
     r = np.linalg.norm(p, axis=1)
     keep = np.abs(r - 1) > 0.005
     p, want = p[keep], r[keep] < 1
-    hard, hard_want = hard_points(v, rng)
+    hard, hard_want = hard_points(v)
     scene = pyrt.Scene()
     scene.add_mesh(v, f)
     tools = {"pyrt contains float32": lambda q: scene.contains(q),

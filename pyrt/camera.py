@@ -178,8 +178,8 @@ def spherical_rays(origin, azimuth_deg, elevation_deg, *, grid: bool = True,
     from ``forward`` and ``up`` (``up`` is made perpendicular to ``forward``). ``grid=True``:
     every elevation with every azimuth, shape ``(len(elevation), len(azimuth), 6)`` (row k is
     elevation k, so a descending table gives an image's top row first; a scalar is a table
-    of one); ``grid=False``: the
-    two broadcast against each other (one pair a ray), shape ``(..., 6)``."""
+    of one); ``grid=False``: the two broadcast against each other (one pair a ray), shape
+    ``(..., 6)``."""
     o = _finite_vector("origin", origin)
     f = _finite_vector("forward", forward)
     u = _finite_vector("up", up)

@@ -96,18 +96,6 @@ def mesh_directions(n: int) -> np.ndarray:
     return np.concatenate([MESH_DIRECTION[None], rest])
 
 
-def _world_box(vertices: np.ndarray, transform: np.ndarray | None):
-    """A world box (lo, hi) holding the mesh: its vertices' box, or that box's corners
-    transformed."""
-    lo, hi = vertices.min(axis=0), vertices.max(axis=0)
-    if transform is not None:
-        corners = np.array([[(hi if k >> a & 1 else lo)[a] for a in range(3)] for k in range(8)])
-        world = corners @ transform[:3, :3].T + transform[:3, 3]
-        lo, hi = world.min(axis=0), world.max(axis=0)
-    pad = 1e-9 * (np.abs(lo) + np.abs(hi) + (hi - lo))  # rounding of the transform
-    return lo - pad, hi + pad
-
-
 def _cells(points: np.ndarray, lo: np.ndarray, hi: np.ndarray, n: int = 32) -> np.ndarray:
     """Each point's cell of an n^3 grid over the box, raster order (uint16: a radix sort)."""
     q = ((points - lo) * ((n - 1e-6) / np.maximum(hi - lo, 1e-300))).astype(np.uint16)
@@ -139,39 +127,36 @@ def contains(scene, points, dtype, device, chunk_size, nsamples: int = 1) -> np.
             meshes.append(k)
         elif len(flat):
             inside |= INSIDE[obj.kind](_object_points(flat, obj.transform), obj.params)
-    if meshes == [0] and len(scene.objects) == 1 and len(flat):  # a lone mesh: its counts
-        mesh = scene.objects[0]
-        lo, hi = _world_box(mesh.params["vertices"], mesh.transform)
-        near = np.flatnonzero(np.all((flat >= lo) & (flat <= hi), axis=1))  # the others: out
-        # parallel rays from points sorted by the cell of a 32^3 grid over the mesh's box hold
-        # neighbours in one packet, which share BVH paths (2^20 random points at an 82k-face
-        # icosphere: their counts 0.24 -> 0.08 s, the sort 0.02 s)
-        order = near[np.argsort(_cells(flat[near], lo, hi), kind="stable")]
-        ordered = flat[order]
-        odd = np.zeros(len(order), np.int32)
-        for d in mesh_directions(int(nsamples)):
-            odd += scene.count_intersections(origins=ordered, directions=d, dtype=dtype,
-                                             device=device, chunk_size=chunk_size) % 2
-        inside[order] |= odd > nsamples // 2
-    elif meshes and len(flat):
-        # the same for several meshes (or a mesh among other objects), from the crossings'
-        # geometry ids: votes kept sparse, as the (point, mesh) keys with an odd count along
-        # a ray, so that memory follows the crossings, not points x objects
-        boxes = [_world_box(scene.objects[k].params["vertices"], scene.objects[k].transform)
-                 for k in meshes]
-        lo, hi = np.min([b[0] for b in boxes], axis=0), np.max([b[1] for b in boxes], axis=0)
+    if meshes and len(flat):
+        # only points in the box around the meshes' world bounding spheres (the scene's, once
+        # per version) can be inside one; those sorted by the cell of a 32^3 grid over it, so
+        # that the parallel rays of neighbours share a packet and its BVH paths (2^20 random
+        # points at an 82k-face icosphere: their counts 0.24 -> 0.08 s, the sort 0.02 s)
+        rows = scene._world_bounds().rows[meshes]  # [r + |c|, c, r]
+        lo = (rows[:, 1:4] - rows[:, 4:5]).min(axis=0)
+        hi = (rows[:, 1:4] + rows[:, 4:5]).max(axis=0)
         near = np.flatnonzero(np.all((flat >= lo) & (flat <= hi), axis=1))
         order = near[np.argsort(_cells(flat[near], lo, hi), kind="stable")]
-        n_obj = len(scene.objects)
-        odd_keys = []
-        for d in mesh_directions(int(nsamples)):
-            listed = scene.list_intersections(origins=flat[order], directions=d, dtype=dtype,
-                                              device=device, chunk_size=chunk_size)
-            geom = listed.geometry_ids.astype(np.int64)
-            keep = np.isin(geom, meshes)
-            keys, counts = np.unique(listed.ray_ids[keep] * n_obj + geom[keep],
-                                     return_counts=True)
-            odd_keys.append(keys[counts % 2 == 1])
-        keys, votes = np.unique(np.concatenate(odd_keys), return_counts=True)
-        inside[order[keys[votes > nsamples // 2] // n_obj]] = True
+        ordered = flat[order]
+        kw = {"dtype": dtype, "device": device, "chunk_size": chunk_size}
+        directions = mesh_directions(int(nsamples))
+        if len(scene.objects) == 1:  # a lone mesh: its crossing counts are the votes
+            odd = sum(scene.count_intersections(origins=ordered, directions=d, **kw) % 2
+                      for d in directions)
+            inside[order] |= odd > nsamples // 2
+        else:
+            # several meshes, or a mesh among other objects: from the crossings' geometry ids,
+            # votes kept sparse, as the (point, mesh) keys with an odd count along a ray (memory
+            # follows the crossings, not points x objects)
+            n_obj = len(scene.objects)
+            odd_keys = []
+            for d in directions:
+                listed = scene.list_intersections(origins=ordered, directions=d, **kw)
+                geom = listed.geometry_ids.astype(np.int64)
+                keep = np.isin(geom, meshes)
+                keys, counts = np.unique(listed.ray_ids[keep] * n_obj + geom[keep],
+                                         return_counts=True)
+                odd_keys.append(keys[counts % 2 == 1])
+            keys, votes = np.unique(np.concatenate(odd_keys), return_counts=True)
+            inside[order[keys[votes > nsamples // 2] // n_obj]] = True
     return inside.reshape(shape)

@@ -118,8 +118,6 @@ def _moved(arr: np.ndarray, shift: np.ndarray | None, dtype, columns=slice(None)
 def _masked(window: Source, active, shape: tuple[int, ...], dtype) -> Source:
     """The windows' ends with the rays where ``active`` is False closed (−inf: such a ray
     meets nothing, so it gets the miss outputs and no walk)."""
-    if isinstance(active, (str, bytes)):
-        raise TypeError("active must be a bool array of the rays' shape, not a string")
     a = np.asarray(active)
     if a.dtype != np.bool_:
         raise TypeError(f"active must be a bool array of the rays' shape {shape}, got dtype "
@@ -129,8 +127,7 @@ def _masked(window: Source, active, shape: tuple[int, ...], dtype) -> Source:
     except ValueError:
         raise ValueError(f"active must be a bool scalar or an array of the rays' shape {shape}, "
                          f"got shape {a.shape}") from None
-    ends = np.broadcast_to(window.rows.reshape(-1)[0] if window.stride == 0
-                           else window.rows.reshape(shape), shape)
+    ends = window.rows[0] if window.stride == 0 else window.rows.reshape(shape)
     closed = np.where(a, ends, np.asarray(-np.inf, dtype)).astype(dtype, copy=False)
     return Source(np.ascontiguousarray(closed.reshape(-1)), 1, 0)
 

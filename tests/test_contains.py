@@ -100,8 +100,8 @@ def test_meshes_by_parity_along_a_fixed_direction(dtype, lanes, rng, monkeypatch
 
 @pytest.mark.parametrize("xf", TRANSFORMS.values(), ids=TRANSFORMS.keys())
 def test_a_lone_mesh_takes_the_counts_path_with_the_same_answers(dtype, xf, rng):
-    """A scene of one mesh is answered from its crossing counts (points outside its box
-    skipped, the others sorted by grid cell): the same answers as the general path (the mesh
+    """A scene of one mesh is answered from its crossing counts (points outside the box
+    around its bounding sphere skipped, the others sorted by grid cell): the same answers as the general path (the mesh
     beside a sphere far away) and as the sphere the mesh approximates, mapped back."""
     m = trimesh.creation.icosphere(subdivisions=3)
     lone, pair = pyrt.Scene(), pyrt.Scene()
