@@ -13,14 +13,14 @@ PYTEST_ARGS ?=
 # mostly PoCL compiling programs, one core each (2 cores: 428 s against 831 s serial)
 PYTEST_WORKERS ?= -n auto --maxprocesses=4
 
-.PHONY: demo test venv povray bench wheel clean
+.PHONY: demo test venv opencl povray bench wheel clean
 
-demo: $(STAMP_RUN)
+demo: $(STAMP_RUN) opencl
 	$(VENV)/bin/pyrt devices
 	@mkdir -p out
 	$(VENV)/bin/pyrt render examples/showcase.toml -o out/showcase.png
 
-test: $(STAMP_TEST) povray
+test: $(STAMP_TEST) opencl povray
 	$(PY) -m pytest $(PYTEST_WORKERS) $(PYTEST_ARGS)
 
 # The peers in the bench extra: numba, Open3D (open3d-cpu needs Debian's libusb-1.0-0),
@@ -71,6 +71,19 @@ $(STAMP_RUN): pyproject.toml | $(PY)
 $(STAMP_TEST): pyproject.toml $(STAMP_RUN)
 	$(PY) -m pip install -q -e '.[test]'
 	@touch $@
+
+# An OpenCL device whose compiler builds kernels here. The embedded PoCL 3.0 (LLVM 14) rejects
+# CPUs newer than its LLVM (AMD Zen 5: "unknown target CPU 'generic'"); Debian's PoCL (LLVM 15)
+# knows them, and pyrt then picks it by itself. Installed only where no device compiles.
+OPENCL_CHECK = $(PY) -c 'import pyrt; pyrt.get_device()'
+opencl: $(STAMP_RUN)
+	@if ! $(OPENCL_CHECK) >/dev/null 2>&1; then \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	    echo "no OpenCL device compiles kernels here: installing Debian's PoCL (pocl-opencl-icd)"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq pocl-opencl-icd; \
+	  fi; \
+	  $(OPENCL_CHECK) || { echo "no usable OpenCL device: run 'sudo apt-get install pocl-opencl-icd' (Debian/Ubuntu) or install a GPU vendor's OpenCL, then make test"; exit 1; }; \
+	fi
 
 # POV-Ray 3.7 is the reference renderer the tests compare against (Debian package povray).
 povray:

@@ -15,6 +15,7 @@ from .errors import (
     ForkedProcessError,
     KernelBuildError,
     NoOpenCLPlatformError,
+    NoWorkingCompilerError,
     PyrtError,
 )
 from .hits import Hits, Intersections
@@ -55,6 +56,7 @@ __all__ = [
     "ForkedProcessError",
     "KernelBuildError",
     "NoOpenCLPlatformError",
+    "NoWorkingCompilerError",
     "PyrtError",
     "__version__",
     "get_device",

@@ -9,12 +9,18 @@ Order of precedence (never an interactive prompt):
 3. ``PYOPENCL_CTX``, with PyOpenCL's own meaning;
 4. a GPU, if any platform has one;
 5. the PoCL CPU device (the embedded ``pocl-binary-distribution`` wheel), else any CPU device.
+
+Steps 4 and 5 (and the strings ``"cpu"``, ``"gpu"``, ``"pocl"``) skip a device whose OpenCL C
+compiler fails on a one-line kernel: the embedded PoCL 3.0's LLVM 14 does not know some newer
+CPUs (AMD Zen 5: "unknown target CPU 'generic'"), and a system PoCL beside it may. A device
+named exactly (``"P:D"``, a pyopencl object) is used as given.
 """
 
 from __future__ import annotations
 
 import os
 import tempfile
+import warnings
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Union
@@ -26,6 +32,7 @@ from .errors import (
     DeviceSelectionError,
     ForkedProcessError,
     NoOpenCLPlatformError,
+    NoWorkingCompilerError,
 )
 
 DeviceLike = Union[None, str, cl.Device, cl.Context, cl.CommandQueue]
@@ -189,7 +196,9 @@ def _pick_from_string(spec: str, source: str) -> cl.Device:
         raise DeviceSelectionError(
             f"{source}={spec!r} matches no OpenCL device (available: {_available_text()})"
         )
-    return found[0]
+    if len(found) == 1:
+        return found[0]
+    return _first_that_compiles(found)
 
 
 _defaults: dict[int, cl.Device] = {}
@@ -213,7 +222,49 @@ def _choose_default(listed) -> cl.Device:
         (dev for dev in devices if _of_type(dev, cl.device_type.CPU)),
         key=lambda dev: not _is_pocl(dev),
     )
-    return (cpus or devices)[0]
+    others = [dev for dev in devices if dev not in gpus and dev not in cpus]
+    return _first_that_compiles(gpus + cpus + others)
+
+
+# ---------------------------------------------------------------------------------------------
+# compiler probe: a device is listed even where its compiler cannot build for this CPU
+
+_PROBE_SOURCE = "__kernel void pyrt_probe(__global float *x) { x[get_global_id(0)] += 1.0f; }"
+_probe_results: dict[tuple[int, int], str | None] = {}
+
+
+def compiler_failure(dev: cl.Device) -> str | None:
+    """None where ``dev`` builds a one-line OpenCL C kernel, else the compiler's complaint
+    (its first error line). Probed once per device and process (a few milliseconds)."""
+    key = (os.getpid(), dev.int_ptr)
+    if key not in _probe_results:
+        try:
+            with warnings.catch_warnings():  # a log of mere warnings is no failure
+                warnings.simplefilter("ignore", cl.CompilerWarning)
+                cl.Program(_for_device(dev).context, _PROBE_SOURCE).build(devices=[dev])
+            _probe_results[key] = None
+        except cl.Error as exc:
+            _probe_results[key] = _first_error_line(str(exc))
+    return _probe_results[key]
+
+
+def _first_error_line(log: str) -> str:
+    lines = [ln.strip() for ln in log.splitlines() if ln.strip()]
+    for ln in lines:
+        if ln.lower().startswith("error"):
+            return ln
+    return lines[0] if lines else "the build failed with an empty log"
+
+
+def _first_that_compiles(candidates: list[cl.Device]) -> cl.Device:
+    failures = []
+    for dev in candidates:
+        failure = compiler_failure(dev)
+        if failure is None:
+            return dev
+        failures.append((f"{dev.platform.name.strip()} {dev.platform.version.strip()} / "
+                         f"{dev.name.strip()}", failure))
+    raise NoWorkingCompilerError(failures)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -314,16 +365,23 @@ def describe(dev: cl.Device) -> dict[str, object]:
 
 
 def device_lines() -> list[str]:
-    """One line per device: index, platform, name, type, units, memory, fp64, versions."""
-    default = get_device().device
+    """One line per device: index, platform, name, type, units, memory, fp64, versions, and
+    the compiler's complaint where it cannot build kernels; ``*`` marks the default (none
+    where no device compiles)."""
+    try:
+        default = get_device().device.int_ptr
+    except NoWorkingCompilerError:
+        default = None
     lines = []
     for p, d, dev in all_devices():
         info = describe(dev)
-        mark = "*" if dev.int_ptr == default.int_ptr else " "
+        mark = "*" if dev.int_ptr == default else " "
+        failure = compiler_failure(dev)
         lines.append(
             f"{mark} {p}:{d}  {info['platform']} | {info['name']} | {info['type']} | "
             f"{info['compute_units']} compute units | "
             f"{info['memory_bytes'] / 2**30:.1f} GiB | "
             f"fp64 {'yes' if info['fp64'] else 'no'} | {info['opencl']} | driver {info['driver']}"
+            + (f" | compiler fails: {failure}" if failure else "")
         )
     return lines

@@ -22,6 +22,24 @@ class NoOpenCLPlatformError(PyrtError, RuntimeError):
         super().__init__(msg)
 
 
+class NoWorkingCompilerError(PyrtError, RuntimeError):
+    """Every OpenCL device pyrt could choose by default failed to build a one-line kernel (the
+    embedded PoCL 3.0's LLVM 14 rejects CPUs it does not know, AMD Zen 5 among them)."""
+
+    def __init__(self, failures: list[tuple[str, str]]) -> None:
+        self.failures = list(failures)
+        lines = "".join(f"\n  {name}: {log}" for name, log in self.failures)
+        super().__init__(
+            "no OpenCL device here can compile kernels:" + lines + "\nFixes: install a system "
+            "OpenCL whose compiler knows this CPU, such as Debian's `apt-get install "
+            "pocl-opencl-icd` (what `make test` does when it finds none), or a GPU vendor's "
+            "OpenCL; pyrt then uses it by itself (or choose it: device= or PYRT_DEVICE)."
+        )
+
+    def __reduce__(self):
+        return type(self), (self.failures,)
+
+
 class ForkedProcessError(PyrtError, RuntimeError):
     """OpenCL was opened in a parent process and this process is a fork of it: the drivers'
     state does not survive a fork (PoCL's CPU worker threads are gone), so a kernel here would

@@ -128,3 +128,61 @@ def test_an_interrupted_launch_waits_for_its_kernel():
     with buffers.in_flight(cd):
         pass
     assert calls == [1]  # no wait when nothing went wrong
+
+
+def test_the_default_device_really_compiles():
+    """The probe itself, on the device the suite runs on: a one-line kernel builds."""
+    cd = pyrt.get_device()
+    assert devmod.compiler_failure(cd.device) is None
+
+
+def _failing_first(monkeypatch, listed):
+    """Make the probe fail on the first of ``listed`` (what PoCL 3.0's LLVM 14 says on a CPU
+    it does not know) and pass on the others; return the probed devices in order."""
+    probed = []
+
+    def probe(dev):
+        probed.append(dev)
+        return "error: unknown target CPU 'generic'" if dev == listed[0] else None
+
+    monkeypatch.setattr(devmod, "compiler_failure", probe)
+    return probed
+
+
+def test_a_device_whose_compiler_fails_is_skipped(monkeypatch):
+    listed = devmod.all_devices()
+    devs = [dev for _, _, dev in listed]
+    probed = _failing_first(monkeypatch, devs)
+    chosen = devmod._choose_default([listed[0], *listed])  # the same device twice at least
+    assert chosen != devs[0] and chosen in devs
+    assert probed[0] == devs[0] and probed[-1] == chosen
+    # the strings choose among their matches the same way
+    cpus = [dev for dev in devs if dev.type & cl.device_type.CPU]
+    if len(cpus) > 1:
+        probed = _failing_first(monkeypatch, cpus)
+        assert devmod._pick_from_string("cpu", "device") != cpus[0] or len(set(cpus)) == 1
+
+
+def test_no_compiling_device_is_a_clear_error(monkeypatch):
+    monkeypatch.setattr(devmod, "compiler_failure",
+                        lambda dev: "error: unknown target CPU 'generic'")
+    with pytest.raises(pyrt.NoWorkingCompilerError,
+                       match=r"(?s)can compile kernels.*unknown target CPU 'generic'"
+                             r".*pocl-opencl-icd"):
+        devmod._choose_default(devmod.all_devices())
+    # `pyrt devices` still lists every device, says why, and marks none as the default
+    monkeypatch.setattr(devmod, "_defaults", {})
+    monkeypatch.delenv("PYRT_DEVICE", raising=False)
+    monkeypatch.delenv("PYOPENCL_CTX", raising=False)
+    lines = devmod.device_lines()
+    assert len(lines) == len(devmod.all_devices())
+    assert all("compiler fails: error: unknown target CPU" in ln for ln in lines)
+    assert not any(ln.startswith("*") for ln in lines)
+
+
+def test_the_probe_reports_a_real_compiler_error(cd, monkeypatch):
+    """compiler_failure on a source that cannot build: the log's error line, not a raise."""
+    monkeypatch.setattr(devmod, "_PROBE_SOURCE", "__kernel void pyrt_probe(__global float *x) { x[0] = no_such_name; }")
+    monkeypatch.setattr(devmod, "_probe_results", {})
+    failure = devmod.compiler_failure(cd.device)
+    assert failure is not None and "error" in failure.lower()
