@@ -262,8 +262,8 @@ def _first_that_compiles(candidates: list[cl.Device]) -> cl.Device:
         failure = compiler_failure(dev)
         if failure is None:
             return dev
-        failures.append((f"{dev.platform.name.strip()} {dev.platform.version.strip()} / "
-                         f"{dev.name.strip()}", failure))
+        name = f"{dev.platform.name.strip()} {dev.platform.version.strip()} / {dev.name.strip()}"
+        failures.append((name, failure))
     raise NoWorkingCompilerError(failures)
 
 
