@@ -2,8 +2,9 @@
 
 Order of precedence (never an interactive prompt):
 
-1. the ``device=`` argument: ``None``, ``"cpu"``, ``"gpu"``, ``"pocl"``, ``"P:D"`` (platform
-   and device index, as ``pyrt devices`` numbers them), or a pyopencl ``Device``, ``Context`` or
+1. the ``device=`` argument: ``None``, ``"cpu"``, ``"gpu"``, ``"pocl"``, one of those with an
+   index (``"gpu:1"``: the second GPU in ``pyrt devices`` order), ``"P:D"`` (platform and device
+   index, as ``pyrt devices`` numbers them), or a pyopencl ``Device``, ``Context`` or
    ``CommandQueue``;
 2. the ``PYRT_DEVICE`` environment variable, with the same string forms;
 3. ``PYOPENCL_CTX``, with PyOpenCL's own meaning;
@@ -13,7 +14,7 @@ Order of precedence (never an interactive prompt):
 Steps 4 and 5 (and the strings ``"cpu"``, ``"gpu"``, ``"pocl"``) skip a device whose OpenCL C
 compiler fails on a one-line kernel: the embedded PoCL 3.0's LLVM 14 does not know some newer
 CPUs (AMD Zen 5: "unknown target CPU 'generic'"), and a system PoCL beside it may. A device
-named exactly (``"P:D"``, a pyopencl object) is used as given.
+named exactly (``"gpu:1"``, ``"P:D"``, a pyopencl object) is used as given.
 """
 
 from __future__ import annotations
@@ -168,9 +169,26 @@ def _available_text() -> str:
     return "; ".join(f"{p}:{d} {dev.name.strip()}" for p, d, dev in all_devices())
 
 
+_KINDS = {
+    "gpu": lambda dev: _of_type(dev, cl.device_type.GPU),
+    "cpu": lambda dev: _of_type(dev, cl.device_type.CPU),
+    "pocl": _is_pocl,
+}
+
+
 def _pick_from_string(spec: str, source: str) -> cl.Device:
     key = spec.strip().lower()
     devices = all_devices()
+    kind, _, index = key.partition(":")
+    if kind in _KINDS and index.isdigit():
+        # "gpu:1": the second GPU in `pyrt devices` order, used as given (no probe)
+        found = [dev for _, _, dev in devices if _KINDS[kind](dev)]
+        if int(index) >= len(found):
+            raise DeviceSelectionError(
+                f"{source}={spec!r}: there are {len(found)} {kind.upper()} device(s), numbered "
+                f"from 0 (available: {_available_text()})"
+            )
+        return found[int(index)]
     if key == "gpu":
         found = [dev for _, _, dev in devices if _of_type(dev, cl.device_type.GPU)]
     elif key == "cpu":
@@ -187,8 +205,9 @@ def _pick_from_string(spec: str, source: str) -> cl.Device:
         parts = key.split(":")
         if len(parts) != 2 or not all(p.isdigit() for p in parts):
             raise DeviceSelectionError(
-                f"{source}={spec!r} is not a device: expected 'cpu', 'gpu', 'pocl' or "
-                f"'PLATFORM:DEVICE' indices (available: {_available_text()})"
+                f"{source}={spec!r} is not a device: expected 'cpu', 'gpu', 'pocl', one of "
+                "them with an index ('gpu:1') or 'PLATFORM:DEVICE' indices (available: "
+                f"{_available_text()})"
             )
         want = (int(parts[0]), int(parts[1]))
         found = [dev for p, d, dev in devices if (p, d) == want]
@@ -317,8 +336,9 @@ def _resolve(device: DeviceLike) -> ComputeDevice:
         return _for_device(_pick_from_string(device, "device"))
     if device is not None:
         raise TypeError(
-            "device must be None, 'cpu', 'gpu', 'pocl', 'PLATFORM:DEVICE', or a pyopencl "
-            f"Device, Context or CommandQueue, not {type(device).__name__}"
+            "device must be None, 'cpu', 'gpu', 'pocl' (optionally ':INDEX'), "
+            "'PLATFORM:DEVICE', or a pyopencl Device, Context or CommandQueue, not "
+            f"{type(device).__name__}"
         )
     env = os.environ.get("PYRT_DEVICE")
     if env:

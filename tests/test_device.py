@@ -186,3 +186,21 @@ def test_the_probe_reports_a_real_compiler_error(cd, monkeypatch):
     monkeypatch.setattr(devmod, "_probe_results", {})
     failure = devmod.compiler_failure(cd.device)
     assert failure is not None and "error" in failure.lower()
+
+
+def test_a_kind_with_an_index_is_the_nth_device_of_that_kind():
+    listed = [dev for _, _, dev in devmod.all_devices()]
+    cpus = [dev for dev in listed if dev.type & cl.device_type.CPU]
+    for i, want in enumerate(cpus):
+        assert pyrt.get_device(f"cpu:{i}").device == want
+    pocls = [dev for dev in listed if dev.platform.name.strip() == devmod.POCL_PLATFORM_NAME]
+    for i, want in enumerate(pocls):
+        assert pyrt.get_device(f"POCL:{i}").device == want
+    with pytest.raises(pyrt.DeviceSelectionError,
+                       match=rf"device='cpu:{len(cpus)}': there are {len(cpus)} CPU device"):
+        pyrt.get_device(f"cpu:{len(cpus)}")
+    n_gpus = sum(bool(dev.type & cl.device_type.GPU) for dev in listed)
+    with pytest.raises(pyrt.DeviceSelectionError, match=f"there are {n_gpus} GPU"):
+        pyrt.get_device(f"gpu:{n_gpus}")
+    with pytest.raises(pyrt.DeviceSelectionError, match="is not a device"):
+        pyrt.get_device("cpu:x")
