@@ -6,6 +6,8 @@ the packed arrays and OpenCL programs are built lazily, per process, when a quer
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 
 from . import geometry as g
@@ -318,6 +320,23 @@ class Scene:
         hits = cast_rays(self, rays, origins, directions, tmin, tmax, dtype, device, chunk_size,
                          surface=_flag("surface", surface), active=active)
         return hits.with_points(_hit_points(rays, origins, directions, hits)) if points else hits
+
+    def iter_cast_rays(self, rays=None, *, origins=None, directions=None, tmin=0.0,
+                       tmax=np.inf, dtype=np.float32, device: DeviceLike = None,
+                       chunk_size: int | None = None, surface: bool = True, active=None,
+                       return_points: bool = False) -> Iterator[tuple[slice, Hits]]:
+        """cast_rays in slices of the rays' first axis: yields ``(slice, Hits)``, the slice
+        of that axis and its hits (the same answers as one cast_rays of the whole batch), so
+        that outputs can go to disk as they come (``out[part] = hits.t_hit``, out an
+        np.memmap or a zarr array) and inputs may be np.memmap (each slice read in turn).
+        ``chunk_size``: rays a slice (whole rows of the first axis, at least one; default
+        2^20). Shapes are checked at the call; values slice by slice. The other arguments
+        are cast_rays'; origins, directions, tmin, tmax and active broadcast as there."""
+        from .streaming import iter_cast_rays
+
+        return iter_cast_rays(self, rays, origins, directions, tmin, tmax, dtype, device,
+                              chunk_size, _flag("surface", surface), active,
+                              _flag("return_points", return_points))
 
     def test_occlusions(self, rays=None, *, origins=None, directions=None, tmin=0.0,
                         tmax=np.inf, dtype=np.float32, device: DeviceLike = None,
