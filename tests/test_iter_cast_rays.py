@@ -27,7 +27,7 @@ def _assemble(pieces, shape, like):
     out = {k: np.full(shape + like[k].shape[len(shape):], -7, like[k].dtype) for k in KEYS}
     covered = np.zeros(shape[0], int)
     for part, hits in pieces:
-        assert hits.t_hit.shape == (part.stop - part.start,) + shape[1:]
+        assert hits.t_hit.shape == (part.stop - part.start, *shape[1:])
         covered[part] += 1
         for k in KEYS:
             out[k][part] = hits[k]
@@ -112,8 +112,6 @@ def test_bad_input_is_refused_at_the_call(scene):
     with pytest.raises(ValueError, match="either rays or origins"):
         scene.iter_cast_rays(np.zeros((4, 6)), origins=[0, 0, 0])
     # values are checked as each slice is traced, with cast_rays' messages
-    bad = np.ones((10, 3))
-    bad[7] = np.nan
     it = scene.iter_cast_rays(origins=[0, 0, 0], directions=d + 1, tmin=np.where(
         np.arange(10) == 7, np.nan, 0.0), chunk_size=5)
     next(it)
