@@ -15,7 +15,8 @@ def _cmd_devices(args: argparse.Namespace) -> int:
 
     for line in device_lines():
         print(line)
-    print("(* = the default device: PYRT_DEVICE, else PYOPENCL_CTX, else a GPU, else PoCL)")
+    print("(* = the default device: PYRT_DEVICE, else PYOPENCL_CTX, else a GPU, else PoCL;"
+          " a device whose compiler fails is passed over)")
     return 0
 
 
