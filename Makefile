@@ -44,6 +44,7 @@ bench: $(STAMP_TEST)
 	$(PY) -m benchmarks.mesh
 	mkdir -p out && $(PY) -m benchmarks.objects --plot out/objects_scaling.svg
 	$(PY) -m benchmarks.latency
+	$(PY) -m benchmarks.distance
 
 venv: $(PY)
 

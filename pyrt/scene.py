@@ -368,6 +368,38 @@ class Scene:
         return list_intersections(self, rays, origins, directions, tmin, tmax, dtype, device,
                                   chunk_size, active=active)
 
+    def compute_closest_points(self, points, *, dtype=np.float32, device: DeviceLike = None,
+                               chunk_size: int | None = None) -> dict:
+        """The point of the scene's meshes nearest each query point ``(..., 3)`` (world
+        units; Open3D's ``compute_closest_points``). A dict of arrays of the points' shape:
+        ``points`` (..., 3, the nearest surface point), ``distance`` (to it, measured in
+        float64 from your points), ``geometry_ids`` and ``primitive_ids`` (the mesh and its
+        face; −1 where the scene is empty), ``primitive_uvs`` (barycentric, as cast_rays'),
+        ``primitive_normals`` (the face's unit world normal (b − a) × (c − a)). Any affine
+        transform and instances are measured in the world. Meshes only: a scene holding an
+        analytic object is a ValueError naming it. ``dtype``: the search's precision."""
+        from .distance import closest_points
+
+        return closest_points(self, points, dtype, device, chunk_size)
+
+    def compute_distance(self, points, *, dtype=np.float32, device: DeviceLike = None,
+                         chunk_size: int | None = None) -> np.ndarray:
+        """The distance from each point ``(..., 3)`` to the nearest surface of the scene's
+        meshes (inf for an empty scene); see compute_closest_points."""
+        return self.compute_closest_points(points, dtype=dtype, device=device,
+                                           chunk_size=chunk_size)["distance"]
+
+    def compute_signed_distance(self, points, *, nsamples: int = 1, dtype=np.float32,
+                                device: DeviceLike = None,
+                                chunk_size: int | None = None) -> np.ndarray:
+        """compute_distance, negative for the points ``contains`` finds inside (crossing
+        parity along ``nsamples`` odd rays, as there: exact for closed meshes)."""
+        distance = self.compute_distance(points, dtype=dtype, device=device,
+                                         chunk_size=chunk_size)
+        inside = self.contains(points, nsamples=nsamples, dtype=dtype, device=device,
+                               chunk_size=chunk_size)
+        return np.where(inside, -distance, distance)
+
     def contains(self, points, *, nsamples: int = 1, dtype=np.float32,
                  device: DeviceLike = None, chunk_size: int | None = None) -> np.ndarray:
         """True where a point ``(..., 3)`` lies inside some object, by POV-Ray's rules:
