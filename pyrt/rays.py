@@ -164,10 +164,16 @@ def ray_batch(rays, origins, directions, tmin, tmax, dtype,
         o, left = _moved(o, shift, dtype)
         o_src, d_src = _vectors("origins", o, shape), _vectors("directions", d, shape)
     n = math.prod(shape)
-    t_max = _window("tmax", tmax, shape, dtype)
+    t_min, t_max = _window("tmin", tmin, shape, dtype), _window("tmax", tmax, shape, dtype)
+    if t_min.stride == 0 and t_max.stride == 0 and t_min.rows[0] > t_max.rows[0]:
+        # one empty window for every ray is a slip (swapped ends), not a way to trace nothing;
+        # per-ray arrays may close some rays' windows on purpose, as `active` does
+        raise ValueError(f"tmin ({float(t_min.rows[0])!r}) is greater than tmax "
+                         f"({float(t_max.rows[0])!r}): every ray would miss; expected "
+                         "tmin <= tmax (hits are reported for tmin < t < tmax)")
     if active is not None:
         t_max = _masked(t_max, active, shape, dtype)
-    return RayBatch(shape, n, o_src, d_src, _window("tmin", tmin, shape, dtype), t_max, left)
+    return RayBatch(shape, n, o_src, d_src, t_min, t_max, left)
 
 
 def widened(batch: RayBatch, dtype) -> RayBatch:

@@ -410,6 +410,10 @@ def test_rays_through_shared_edges_and_vertices_never_miss(cd, dtype):
         ({"rays": np.zeros((4, 6)), "tmax": [np.nan]}, ValueError, "tmax is NaN"),
         ({"rays": np.zeros((2, 2, 6)), "tmax": np.full((1, 1), np.nan)}, ValueError,
          "tmax is NaN"),
+        ({"rays": np.zeros((4, 6)), "tmin": 2.0, "tmax": 1.0}, ValueError,
+         r"tmin \(2\.0\) is greater than tmax \(1\.0\)"),
+        ({"rays": np.zeros((4, 6)), "tmin": [5.0], "tmax": 0.0}, ValueError,
+         "is greater than tmax"),
         ({"rays": "rays"}, TypeError, "rays must be a numeric array"),
         ({"rays": np.zeros((4, 6), complex)}, TypeError, "rays must hold real numbers"),
         ({"rays": np.zeros((4, 6)), "dtype": np.int32}, TypeError, "dtype must be"),
@@ -422,6 +426,24 @@ def test_bad_query_arguments(kwargs, exc, match, cd):
     for query in (s.cast_rays, s.test_occlusions, s.count_intersections, s.list_intersections):
         with pytest.raises(exc, match=match):
             query(device=cd, **kwargs)
+
+
+def test_per_ray_windows_may_be_empty(cd):
+    """An array of windows may close some rays' (tmin > tmax, Embree's way to switch a ray
+    off): those rays miss, the others get their nearest crossing; only one empty window for
+    every ray is refused (above). The sphere of radius 1 at the origin, rays along +z."""
+    s = pyrt.Scene()
+    s.add_sphere([0, 0, 0], 1.0)
+    o = np.column_stack([np.linspace(-0.5, 0.5, 8), np.zeros(8), np.full(8, -5.0)])
+    closed = np.arange(8) % 3 == 0
+    tmin = np.where(closed, 10.0, 0.0)
+    for dtype in (np.float32, np.float64):
+        h = s.cast_rays(origins=o, directions=[0, 0, 1], tmin=tmin, tmax=9.0, dtype=dtype,
+                        device=cd)
+        assert np.all(h.geometry_ids[closed] == -1)
+        assert np.all(np.isinf(h.t_hit[closed]))
+        expected = 5.0 - np.sqrt(1.0 - o[~closed, 0] ** 2)
+        np.testing.assert_allclose(h.t_hit[~closed], expected, rtol=1e-6)
 
 
 @pytest.mark.parametrize("which", ["tmin", "tmax"])
