@@ -4,7 +4,7 @@ On PoCL's CPU driver a work-item traces 16 consecutive rays as one packet (kerne
 in a scene with a BVH the packet visits the union of its rays' paths, so rays in random order
 (random directions, origins scattered over the scene) make that union most of the tree, and
 every node visit waits on memory. Such a batch (`incoherent`) is traced one ray per work-item
-instead (queries._Launch), and when even that walk is slow (a probe of its first rays, timed),
+instead (queries._Launch), and when even that walk is slow (two probes of its first rays, timed),
 the rest in another order, sorted so that neighbours start near each other and point the same
 way; the results are put back in the caller's order. Every ray's result is computed on its own,
 so the answers are the same bit for bit (tests/test_bvh.py); only the time changes
@@ -29,11 +29,17 @@ MIN_NODES = 1536       # a top level over analytic objects alone
 MIN_MESH_NODES = 96    # a scene with a mesh
 INCOHERENT = 0.05      # median packet spread (see packet_spread) above which a batch may be sorted
 PROBE_RAYS = 8192      # traced unsorted first, to time the walk (queries._Launch.trace)
+PROBES = 2             # probes of PROBE_RAYS each, the fastest judged: at 10^5 random spheres
+                       # (Zen 5 host, session 28) single probes ranged over 1.1-2.2e-6 s a ray,
+                       # whole batches 1.1e-6, and a sort there cost 35 %
 SLOW_RAY_SECONDS = 2e-6  # the probe's time per ray above which the rest is sorted. Sorting
                          # costs 3-6e-7 s a ray and sped single-ray walks (queries._Launch) up
                          # 1.1-1.5x, which paid only on walks this slow: from unsorted walks of
                          # 5e-7 to 1.5e-6 s a ray, sorted ones came out 9 % faster (1.3M-face
-                         # icosphere, 10^5 spheres) to 28-58 % slower (82k faces, 10^4 spheres)
+                         # icosphere, 10^5 spheres) to 28-58 % slower (82k faces, 10^4 spheres).
+                         # Zen 5 host (session 28), sorted against not: 10^5 spheres 0.65x
+                         # (1.1e-6 s a ray unsorted), 3x10^5 1.05-1.25x (1.5-2.2e-6), 10^6
+                         # 1.0-1.3x (2.7-3.1e-6); random rays at 82k and 1.3M faces 0.23x, 0.47x
 
 # bit-interleaving table: 10-bit integer → its bits at every third position
 _SPREAD10 = np.zeros(1024, np.uint64)

@@ -6,6 +6,7 @@ On CPU devices the kernels read and write the numpy arrays in place (see buffers
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -180,19 +181,26 @@ class _Launch:
 
     def trace(self, launch, surface: bool = True) -> None:
         """``launch(start, stop)`` over every chunk. A batch that may be reordered first
-        traces a probe of its first rays as they come; only when those cost more than
-        coherence.SLOW_RAY_SECONDS each is the rest sorted (a fast walk, such as random
-        directions from one origin into a dense scene, would lose more to the sort than it
-        gains)."""
+        traces coherence.PROBES probes of its first rays as they come; only when each of them
+        cost more than coherence.SLOW_RAY_SECONDS a ray is the rest sorted (a fast walk, such
+        as random directions from one origin into a dense scene, would lose more to the sort
+        than it gains; one probe alone, a spike of the host's, sorted 10^5 random spheres'
+        rays in some calls, at 0.65x the speed)."""
         start = 0
         if self.may_reorder:
             self.program(self.lanes, surface)  # a cold build must not count as a slow walk
-            start = min(self.n, coherence.PROBE_RAYS, self.chunk)
-            t0 = time.perf_counter()
-            launch(0, start)
-            # (a batch no longer than the probe has no rest to sort)
-            if start < self.n and (time.perf_counter() - t0) / start > \
-                    coherence.SLOW_RAY_SECONDS:
+            probe = min(self.n, coherence.PROBE_RAYS, self.chunk)
+            fastest = math.inf
+            for _ in range(coherence.PROBES):
+                if start >= self.n:
+                    break
+                stop = min(self.n, start + probe)
+                t0 = time.perf_counter()
+                launch(start, stop)
+                fastest = min(fastest, (time.perf_counter() - t0) / (stop - start))
+                start = stop
+            # (a batch no longer than the probes has no rest to sort)
+            if start < self.n and fastest > coherence.SLOW_RAY_SECONDS:
                 self.reorder_from(start)
         for s, e in self.chunks(start):
             launch(s, e)

@@ -575,7 +575,9 @@ def test_incoherent_batches_are_traced_sorted_with_the_same_results(dtype, rng, 
     job = queries._Launch(scene, rays, None, None, tmin, tmax, dtype, None, None, reorder=True)
     launched = []
     job.trace(lambda s, e: launched.append((s, e)))
-    assert job.may_reorder and job.order is None and launched[0] == (0, 1000)
+    assert job.may_reorder and job.order is None
+    assert launched[:coherence.PROBES] == [(1000 * i, 1000 * (i + 1))
+                                           for i in range(coherence.PROBES)]  # the probes
     assert job.lanes == 1  # single rays
     single_hits = scene.cast_rays(**kw)
     single_occ = scene.test_occlusions(**kw)
@@ -583,7 +585,9 @@ def test_incoherent_batches_are_traced_sorted_with_the_same_results(dtype, rng, 
     job = queries._Launch(scene, rays, None, None, tmin, tmax, dtype, None, None, reorder=True)
     job.trace(lambda s, e: None)
     assert job.order is not None and sorted(job.order) == list(range(n))
-    np.testing.assert_array_equal(job.order[:1000], np.arange(1000))  # the probe, in place
+    probed = 1000 * coherence.PROBES
+    np.testing.assert_array_equal(job.order[:probed], np.arange(probed))  # probes, in place
+    assert not np.array_equal(job.order[probed:], np.arange(probed, n))
     assert not np.array_equal(job.order, np.arange(n))
     sorted_hits = scene.cast_rays(**kw)
     sorted_lean = scene.cast_rays(**kw, surface=False)
@@ -637,6 +641,46 @@ def test_masked_rays_do_not_change_how_a_batch_is_judged(rng):
             spread = coherence.packet_spread(oo, dd)
             assert (spread > 0.5) if scattered else (spread < 1e-3), (how, spread)
     assert coherence.packet_spread(np.full((n, 3), np.nan), d) == 0.0  # nothing to judge
+
+
+def test_the_fastest_probe_decides(rng, monkeypatch):
+    """The walk is judged by the fastest of the probes: one slow probe (a spike of the host's,
+    here a sleep in the first) leaves the batch in its order; every probe slow sorts the rest,
+    the probed rays staying in place."""
+    import time
+
+    from pyrt import coherence, queries
+
+    v, f = icosphere(3)
+    scene = pyrt.Scene()
+    scene.add_mesh(v * 2, f)
+    n = 6000
+    o, d = rng.uniform(-6, 6, (n, 3)), rng.normal(size=(n, 3))
+    monkeypatch.setattr(coherence, "MIN_MESH_NODES", 16)
+    monkeypatch.setattr(coherence, "PROBE_RAYS", 1000)
+    monkeypatch.setattr(coherence, "SLOW_RAY_SECONDS", 1e-5)  # a sleep of 0.05 s: 5e-5 a ray
+
+    def traced(slow_starts):
+        job = queries._Launch(scene, None, o, d, 0.0, np.inf, None, None, None, reorder=True)
+        assert job.may_reorder
+        launched = []
+
+        def launch(s, e):
+            launched.append((s, e))
+            if s in slow_starts:
+                time.sleep(0.05)
+        job.trace(launch)
+        assert launched[0] == (0, 1000)
+        return job, launched
+
+    job, launched = traced({0})
+    assert job.order is None
+    assert launched[1] == (1000, 2000)
+    job, launched = traced({1000 * i for i in range(coherence.PROBES)})
+    assert job.order is not None
+    probed = 1000 * coherence.PROBES
+    np.testing.assert_array_equal(job.order[:probed], np.arange(probed))
+    assert sorted(job.order) == list(range(n))
 
 
 def test_a_slow_batch_no_longer_than_the_probe_is_traced_whole(rng, monkeypatch):
