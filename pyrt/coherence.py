@@ -28,6 +28,15 @@ MIN_RAYS = 4096        # below this the sort costs more than it could save
 MIN_NODES = 1536       # a top level over analytic objects alone
 MIN_MESH_NODES = 96    # a scene with a mesh
 INCOHERENT = 0.05      # median packet spread (see packet_spread) above which a batch may be sorted
+# Random directions from origins clustered inside the scene stay in packets (incoherent):
+# packets' speed over single rays' (2^18 rays, Zen 5 host, session 28): from the centre of an
+# 82k- / 1.3M-face icosphere (origins spread 0.1, 23 % of the box's diagonal) 1.03x / 1.15x,
+# from one point inside 1.13x / 1.06x; a lidar at a point among 10^4 / 10^5 random spheres
+# 1.56x / 4.22x, a cluster of radius 0.5 there 1.34x / 1.53x. Not outside the box: from a
+# point 5 units outside the spheres' cube 0.88x / 0.83x (at 2 radii from the icospheres,
+# 1.32x / 1.40x, left to single rays with them). Random origins over the scene: 0.81-0.90x.
+CLUSTERED = 0.25
+CLUSTER_SAMPLE = 4096  # origins sampled to judge it
 PROBE_RAYS = 8192      # traced unsorted first, to time the walk (queries._Launch.trace)
 PROBES = 2             # probes of PROBE_RAYS each, the fastest judged: at 10^5 random spheres
                        # (Zen 5 host, session 28) single probes ranged over 1.1-2.2e-6 s a ray,
@@ -117,14 +126,46 @@ def sort_order(origins: np.ndarray, directions: np.ndarray) -> np.ndarray:
     return np.argsort(key)
 
 
-def incoherent(batch: RayBatch, bvh_nodes: int, has_mesh: bool = False) -> bool:
+def scene_box(bounds: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """(lo, hi) of the bounded objects' world bounding spheres (pack.WorldBounds.rows: radius
+    + |centre|, centre, radius; radius −1 for an unbounded object), or None without any."""
+    b = bounds[bounds[:, 4] >= 0]
+    if not len(b):
+        return None
+    centre, radius = b[:, 1:4], b[:, 4:5]
+    return (centre - radius).min(axis=0), (centre + radius).max(axis=0)
+
+
+def clustered_inside(origins: np.ndarray, box: tuple[np.ndarray, np.ndarray]) -> bool:
+    """Whether the origins (CLUSTER_SAMPLE of them, evenly spaced) lie inside ``box`` and
+    within a region of it whose diagonal is at most CLUSTERED of the box's: a sensor or a
+    lidar among the objects, a point inside a closed mesh."""
+    n = len(origins)
+    idx = np.linspace(0, n - 1, min(n, CLUSTER_SAMPLE)).astype(np.intp)
+    o = np.asarray(origins[idx], np.float64)
+    o = o[np.isfinite(o).all(axis=1)]
+    if not len(o):
+        return False
+    lo, hi = o.min(axis=0), o.max(axis=0)
+    box_lo, box_hi = box
+    reach = float(np.sqrt(np.sum((hi - lo) ** 2)))
+    extent = float(np.sqrt(np.sum((box_hi - box_lo) ** 2)))
+    return bool(np.all(lo >= box_lo) and np.all(hi <= box_hi) and reach <= CLUSTERED * extent)
+
+
+def incoherent(batch: RayBatch, bvh_nodes: int, has_mesh: bool = False,
+               box: tuple[np.ndarray, np.ndarray] | None = None) -> bool:
     """Whether ``batch`` is large and scattered enough (packet_spread), and the scene's BVH
     (``bvh_nodes`` nodes, meshes' included) big enough, to be traced in single rays and
-    perhaps sorted."""
+    perhaps sorted. Scattered directions from origins clustered inside the scene's ``box``
+    (in the batch's frame; clustered_inside) stay in packets: the rays of a packet then walk
+    much the same nodes near their common start."""
     if batch.n < MIN_RAYS or bvh_nodes < (MIN_MESH_NODES if has_mesh else MIN_NODES):
         return False
-    return packet_spread(rows(batch.origins, batch.n), rows(batch.directions, batch.n)) > \
-        INCOHERENT
+    origins = rows(batch.origins, batch.n)
+    if packet_spread(origins, rows(batch.directions, batch.n)) <= INCOHERENT:
+        return False
+    return box is None or not clustered_inside(origins, box)
 
 
 def permuted(batch: RayBatch, order: np.ndarray) -> RayBatch:

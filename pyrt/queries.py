@@ -71,6 +71,17 @@ def _has_bvh(packed: PackedScene) -> bool:
     return _has_mesh(packed) or int(packed.top[0]) >= 0
 
 
+def _box_in_batch_frame(scene, packed: PackedScene, batch: RayBatch):
+    """The box of the scene's bounded objects (coherence.scene_box, in world coordinates;
+    once per packed scene) in the frame of the batch's origins: less the scene's world shift
+    where ray_batch already moved them."""
+    bounds = scene._world_bounds()
+    box = _remembered(packed, "world_box", lambda: coherence.scene_box(bounds.rows))
+    if box is None or bounds.shift is None or batch.shift is not None:
+        return box
+    return box[0] - bounds.shift, box[1] - bounds.shift
+
+
 def _remembered(packed: PackedScene, name: str, compute):
     """A fact of a packed scene, computed on its first query (a packed scene never changes;
     numpy's small-array calls cost ~10 µs each, which small batches feel)."""
@@ -170,7 +181,9 @@ class _Launch:
         self.use_tiles(_tile_width(self.batch.shape, self.lanes, packed))
         self.may_reorder = (reorder and self.lanes > 1 and not self.tile_w and _has_bvh(packed)
                             and coherence.incoherent(self.batch, len(packed.bvh),
-                                                     _has_mesh(packed)))
+                                                     _has_mesh(packed),
+                                                     _box_in_batch_frame(scene, packed,
+                                                                         self.batch)))
         if self.may_reorder:
             # single rays: a packet of scattered rays walks the union of their paths, testing
             # every box and face on them in all its lanes for the one ray that needs it.

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -641,6 +643,72 @@ def test_masked_rays_do_not_change_how_a_batch_is_judged(rng):
             spread = coherence.packet_spread(oo, dd)
             assert (spread > 0.5) if scattered else (spread < 1e-3), (how, spread)
     assert coherence.packet_spread(np.full((n, 3), np.nan), d) == 0.0  # nothing to judge
+
+
+@pytest.mark.parametrize("far", [False, True])
+def test_scattered_directions_from_a_cluster_inside_the_scene_stay_in_packets(far, rng,
+                                                                            monkeypatch):
+    """Random directions from origins clustered inside the scene's box (a sensor among the
+    objects) are traced in packets; from origins spread over the scene, or clustered outside
+    its box, in single rays; the answers are the same either way. ``far``: the scene 1e7 out
+    (a world shift, which float64 origins meet already moved on the host)."""
+    from pyrt import coherence, queries
+
+    v, f = icosphere(3)
+    at = np.array([1e7, -2e7, 3e7]) if far else np.zeros(3)
+    scene = pyrt.Scene()
+    scene.add_mesh(v * 2 + at, f)
+    assert (scene.world_shift() is not None) == far
+    n = 6000
+    d = rng.normal(size=(n, 3))
+    cases = {"inside": (rng.normal(scale=0.05, size=(n, 3)) + [0.3, -0.2, 0.1], False),
+             "one point": (np.broadcast_to([0.5, 0.4, -0.3], (n, 3)), False),
+             "spread": (rng.uniform(-3, 3, (n, 3)), True),
+             "outside": (rng.normal(scale=0.05, size=(n, 3)) + [0, 0, -3.5], True)}
+    # float64 origins of a float32 query are moved on the host, a float64 query's by the
+    # kernels: the box is compared in either frame
+    for (name, (o, single)), dtype in itertools.product(cases.items(),
+                                                        (np.float32, np.float64)):
+        o = o + at
+        job = queries._Launch(scene, None, o, d, 0.0, np.inf, dtype, None, None,
+                              reorder=True)
+        assert job.may_reorder == single, (name, dtype)
+        assert coherence.packet_spread(o, d) > coherence.INCOHERENT
+        hits = scene.cast_rays(origins=o, directions=d, dtype=dtype)
+        with monkeypatch.context() as m:
+            m.setattr(coherence, "MIN_RAYS", 10**12)  # never single rays
+            packets = scene.cast_rays(origins=o, directions=d, dtype=dtype)
+        for key in hits:
+            np.testing.assert_array_equal(hits[key], packets[key], err_msg=f"{name} {key}")
+        assert 0.05 < hits.hit.mean()
+
+
+def test_scene_box_and_clusters():
+    """coherence.scene_box: the bounded objects' world spheres' box (a plane left out, None
+    with no bounded object); clustered_inside: inside that box and within CLUSTERED of its
+    diagonal, NaN origins (masked rays) left out."""
+    from pyrt import coherence
+
+    s = pyrt.Scene()
+    s.add_plane([0, 1, 0], -1.0)
+    assert coherence.scene_box(s._world_bounds().rows) is None
+    s.add_sphere([1, 2, 3], 0.5)
+    s.add_sphere([-1, 0, 0], 1.0)
+    lo, hi = coherence.scene_box(s._world_bounds().rows)
+    # pack widens each radius a little: the box may only be larger, and barely
+    np.testing.assert_allclose(lo, [-2, -1, -1], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(hi, [1.5, 2.5, 3.5], rtol=0, atol=1e-6)
+    assert np.all(lo <= [-2, -1, -1])
+    assert np.all(hi >= [1.5, 2.5, 3.5])
+    box = (lo, hi)
+    diagonal = np.linalg.norm(hi - lo)
+    near = np.array([[0.0, 0.5, 0.5], [0.0, 0.5, 0.5 + 0.24 * diagonal]])
+    assert coherence.clustered_inside(near, box)
+    assert not coherence.clustered_inside(
+        np.array([[0.0, 0.5, 0.5], [0.0, 0.5, 0.5 + 0.26 * diagonal]]), box)
+    assert not coherence.clustered_inside(np.array([[5.0, 0.0, 0.0]]), box)  # outside
+    assert coherence.clustered_inside(np.array([[0.0, 0.0, 0.0], [np.nan, 9.0, 9.0]]), box)
+    assert not coherence.clustered_inside(np.full((3, 3), np.nan), box)
 
 
 def test_the_fastest_probe_decides(rng, monkeypatch):
