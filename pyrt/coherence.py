@@ -36,6 +36,13 @@ INCOHERENT = 0.05      # median packet spread (see packet_spread) above which a 
 # point 5 units outside the spheres' cube 0.88x / 0.83x (at 2 radii from the icospheres,
 # 1.32x / 1.40x, left to single rays with them). Random origins over the scene: 0.81-0.90x.
 CLUSTERED = 0.25
+# Nor do batches of which few rays meet the scene's box leave packets (box_reach): packets'
+# speed over single rays' from a point or a cluster of radius 0.2 at a distance D from the
+# centre of a unit icosphere of 1,280 / 82k / 1.3M faces (fraction of rays meeting its box):
+# D = 30 (0.000) 5.3-6.8x, D = 10 (0.004) 3.2-7.9x, D = 3 (0.063) 1.2-2.2x; D = 1.5 (0.294)
+# 0.69-0.85x, origins uniform over [-2, 2]^3 (0.268) 0.81-0.90x, a point 5 outside the
+# spheres' cube (0.307) 0.83-0.88x.
+FEW_REACH = 0.15
 CLUSTER_SAMPLE = 4096  # origins sampled to judge it
 PROBE_RAYS = 8192      # traced unsorted first, to time the walk (queries._Launch.trace)
 PROBES = 2             # probes of PROBE_RAYS each, the fastest judged: at 10^5 random spheres
@@ -163,9 +170,32 @@ def incoherent(batch: RayBatch, bvh_nodes: int, has_mesh: bool = False,
     if batch.n < MIN_RAYS or bvh_nodes < (MIN_MESH_NODES if has_mesh else MIN_NODES):
         return False
     origins = rows(batch.origins, batch.n)
-    if packet_spread(origins, rows(batch.directions, batch.n)) <= INCOHERENT:
+    directions = rows(batch.directions, batch.n)
+    if packet_spread(origins, directions) <= INCOHERENT:
         return False
-    return box is None or not clustered_inside(origins, box)
+    return box is None or not (clustered_inside(origins, box) or
+                               box_reach(origins, directions, box) < FEW_REACH)
+
+
+def box_reach(origins: np.ndarray, directions: np.ndarray,
+              box: tuple[np.ndarray, np.ndarray]) -> float:
+    """The fraction of the rays (CLUSTER_SAMPLE of them, evenly spaced) whose half-lines meet
+    ``box``, windows aside (an overestimate: toward single rays, the old choice). A packet
+    whose rays all miss the box ends at one 16-lane test (the kernels' early exit), where
+    single rays each pay their set-up; non-finite rays count as missing."""
+    n = len(origins)
+    idx = np.linspace(0, n - 1, min(n, CLUSTER_SAMPLE)).astype(np.intp)
+    o = np.asarray(origins[idx], np.float64)
+    d = np.asarray(directions[idx], np.float64)
+    lo, hi = box
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        inv = 1.0 / d
+        a, b = (lo - o) * inv, (hi - o) * inv  # NaN for a ray along a face: fmax/fmin skip it
+        near = np.fmax.reduce(np.fmin(a, b), axis=1)
+        far = np.fmin.reduce(np.fmax(a, b), axis=1)
+        meets = (np.fmax(near, 0.0) <= far) & np.isfinite(o).all(axis=1) & \
+            np.isfinite(d).all(axis=1) & (d != 0).any(axis=1)
+    return float(meets.mean()) if len(meets) else 1.0
 
 
 def permuted(batch: RayBatch, order: np.ndarray) -> RayBatch:

@@ -627,7 +627,7 @@ def test_masked_rays_do_not_change_how_a_batch_is_judged(rng):
     from pyrt import coherence
 
     n = 20000
-    o, d = rng.uniform(-6, 6, (n, 3)), rng.normal(size=(n, 3))
+    o, d = rng.uniform(-3, 3, (n, 3)), rng.normal(size=(n, 3))  # most reach the box
     jj, ii = np.divmod(np.arange(n), 200)
     cam = np.stack([(ii - 100) / 200, (jj - 50) / 200, np.ones(n)], -1)
     masked = rng.random(n) < 0.4
@@ -649,9 +649,10 @@ def test_masked_rays_do_not_change_how_a_batch_is_judged(rng):
 def test_scattered_directions_from_a_cluster_inside_the_scene_stay_in_packets(far, rng,
                                                                             monkeypatch):
     """Random directions from origins clustered inside the scene's box (a sensor among the
-    objects) are traced in packets; from origins spread over the scene, or clustered outside
-    its box, in single rays; the answers are the same either way. ``far``: the scene 1e7 out
-    (a world shift, which float64 origins meet already moved on the host)."""
+    objects), or from far away (few of them meet the box), are traced in packets; from
+    origins spread over the scene, or clustered just outside its box, in single rays; the
+    answers are the same either way. ``far``: the scene 1e7 out (a world shift, which
+    float64 origins of a float32 query meet already moved on the host)."""
     from pyrt import coherence, queries
 
     v, f = icosphere(3)
@@ -664,7 +665,11 @@ def test_scattered_directions_from_a_cluster_inside_the_scene_stay_in_packets(fa
     cases = {"inside": (rng.normal(scale=0.05, size=(n, 3)) + [0.3, -0.2, 0.1], False),
              "one point": (np.broadcast_to([0.5, 0.4, -0.3], (n, 3)), False),
              "spread": (rng.uniform(-3, 3, (n, 3)), True),
-             "outside": (rng.normal(scale=0.05, size=(n, 3)) + [0, 0, -3.5], True)}
+             "outside": (rng.normal(scale=0.05, size=(n, 3)) + [0, 0, -2.6], True),
+             "far away": (rng.normal(scale=0.05, size=(n, 3)) + [0, 0, -40.0], False)}
+    box = coherence.scene_box(scene._world_bounds().rows)
+    assert coherence.box_reach(cases["outside"][0] + at, d, box) > 1.5 * coherence.FEW_REACH
+    assert coherence.box_reach(cases["far away"][0] + at, d, box) < coherence.FEW_REACH / 10
     # float64 origins of a float32 query are moved on the host, a float64 query's by the
     # kernels: the box is compared in either frame
     for (name, (o, single)), dtype in itertools.product(cases.items(),
@@ -680,7 +685,7 @@ def test_scattered_directions_from_a_cluster_inside_the_scene_stay_in_packets(fa
             packets = scene.cast_rays(origins=o, directions=d, dtype=dtype)
         for key in hits:
             np.testing.assert_array_equal(hits[key], packets[key], err_msg=f"{name} {key}")
-        assert 0.05 < hits.hit.mean()
+        assert hits.hit.any()
 
 
 def test_scene_box_and_clusters():
@@ -709,6 +714,13 @@ def test_scene_box_and_clusters():
     assert not coherence.clustered_inside(np.array([[5.0, 0.0, 0.0]]), box)  # outside
     assert coherence.clustered_inside(np.array([[0.0, 0.0, 0.0], [np.nan, 9.0, 9.0]]), box)
     assert not coherence.clustered_inside(np.full((3, 3), np.nan), box)
+    # box_reach: half-lines meeting the box, from outside (toward it or away), from inside,
+    # parallel to two faces, and non-finite or zero directions (which miss)
+    o = np.array([[5.0, 0.5, 0.5], [5.0, 0.5, 0.5], [0.0, 0.0, 0.0], [0.0, -1.0, 0.0],
+                  [5.0, 0.5, 0.5], [5.0, 0.5, 0.5], [0.0, 0.0, 0.0], [9.0, 9.0, 9.0]])
+    d = np.array([[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.3, -0.2, 0.9], [1.0, 0.0, 0.0],
+                  [np.nan, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 1.0]])
+    assert coherence.box_reach(o, d, box) == 4 / 8  # rows 0, 2, 3 and 6
 
 
 def test_the_fastest_probe_decides(rng, monkeypatch):
@@ -723,7 +735,7 @@ def test_the_fastest_probe_decides(rng, monkeypatch):
     scene = pyrt.Scene()
     scene.add_mesh(v * 2, f)
     n = 6000
-    o, d = rng.uniform(-6, 6, (n, 3)), rng.normal(size=(n, 3))
+    o, d = rng.uniform(-3, 3, (n, 3)), rng.normal(size=(n, 3))  # most reach the box
     monkeypatch.setattr(coherence, "MIN_MESH_NODES", 16)
     monkeypatch.setattr(coherence, "PROBE_RAYS", 1000)
     monkeypatch.setattr(coherence, "SLOW_RAY_SECONDS", 1e-5)  # a sleep of 0.05 s: 5e-5 a ray
@@ -760,7 +772,7 @@ def test_a_slow_batch_no_longer_than_the_probe_is_traced_whole(rng, monkeypatch)
     scene = pyrt.Scene()
     scene.add_mesh(v * 2, f)
     n = 5000
-    o, d = rng.uniform(-6, 6, (n, 3)), rng.normal(size=(n, 3))
+    o, d = rng.uniform(-3, 3, (n, 3)), rng.normal(size=(n, 3))  # most reach the box
     fast = scene.cast_rays(origins=o, directions=d)
     monkeypatch.setattr(coherence, "MIN_MESH_NODES", 16)  # single rays, probed
     job = queries._Launch(scene, None, o, d, 0.0, np.inf, None, None, None, reorder=True)
