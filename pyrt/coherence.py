@@ -43,7 +43,7 @@ CLUSTERED = 0.25
 # 0.69-0.85x, origins uniform over [-2, 2]^3 (0.268) 0.81-0.90x, a point 5 outside the
 # spheres' cube (0.307) 0.83-0.88x.
 FEW_REACH = 0.15
-CLUSTER_SAMPLE = 4096  # origins sampled to judge it
+CLUSTER_SAMPLE = 1024  # rays sampled to judge these (clustered_inside, box_reach)
 PROBE_RAYS = 8192      # traced unsorted first, to time the walk (queries._Launch.trace)
 PROBES = 2             # probes of PROBE_RAYS each, the fastest judged: at 10^5 random spheres
                        # (Zen 5 host, session 28) single probes ranged over 1.1-2.2e-6 s a ray,
@@ -143,17 +143,25 @@ def scene_box(bounds: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     return (centre - radius).min(axis=0), (centre + radius).max(axis=0)
 
 
+def _sample(rays: np.ndarray) -> np.ndarray:
+    """Up to CLUSTER_SAMPLE of the (n, 3) rows (one in 16 of a small batch, at least 64),
+    evenly spaced, as a (3, m) float64 array (each component a contiguous row: numpy's
+    reductions across rows of 3-vectors are slow)."""
+    n = len(rays)
+    m = min(n, max(64, min(CLUSTER_SAMPLE, n // 16)))
+    idx = (np.arange(m) * (n - 1)) // max(m - 1, 1)
+    return np.ascontiguousarray(np.asarray(rays[idx], np.float64).T)
+
+
 def clustered_inside(origins: np.ndarray, box: tuple[np.ndarray, np.ndarray]) -> bool:
-    """Whether the origins (CLUSTER_SAMPLE of them, evenly spaced) lie inside ``box`` and
+    """Whether the origins (a sample, _sample) lie inside ``box`` and
     within a region of it whose diagonal is at most CLUSTERED of the box's: a sensor or a
-    lidar among the objects, a point inside a closed mesh."""
-    n = len(origins)
-    idx = np.linspace(0, n - 1, min(n, CLUSTER_SAMPLE)).astype(np.intp)
-    o = np.asarray(origins[idx], np.float64)
-    o = o[np.isfinite(o).all(axis=1)]
-    if not len(o):
+    lidar among the objects, a point inside a closed mesh. Non-finite origins are left out."""
+    o = _sample(origins)
+    o = o[:, np.isfinite(o).all(axis=0)]
+    if not o.shape[1]:
         return False
-    lo, hi = o.min(axis=0), o.max(axis=0)
+    lo, hi = o.min(axis=1), o.max(axis=1)
     box_lo, box_hi = box
     reach = float(np.sqrt(np.sum((hi - lo) ** 2)))
     extent = float(np.sqrt(np.sum((box_hi - box_lo) ** 2)))
@@ -166,35 +174,37 @@ def incoherent(batch: RayBatch, bvh_nodes: int, has_mesh: bool = False,
     (``bvh_nodes`` nodes, meshes' included) big enough, to be traced in single rays and
     perhaps sorted. Scattered directions from origins clustered inside the scene's ``box``
     (in the batch's frame; clustered_inside) stay in packets: the rays of a packet then walk
-    much the same nodes near their common start."""
+    much the same nodes near their common start; so do batches of which few rays meet the
+    box at all (box_reach)."""
     if batch.n < MIN_RAYS or bvh_nodes < (MIN_MESH_NODES if has_mesh else MIN_NODES):
         return False
     origins = rows(batch.origins, batch.n)
     directions = rows(batch.directions, batch.n)
-    if packet_spread(origins, directions) <= INCOHERENT:
+    # the cheapest tests first: a batch of misses is judged in ~0.1 ms, where it traces in ~1
+    if box is not None and (box_reach(origins, directions, box) < FEW_REACH or
+                            clustered_inside(origins, box)):
         return False
-    return box is None or not (clustered_inside(origins, box) or
-                               box_reach(origins, directions, box) < FEW_REACH)
+    return packet_spread(origins, directions) > INCOHERENT
 
 
 def box_reach(origins: np.ndarray, directions: np.ndarray,
               box: tuple[np.ndarray, np.ndarray]) -> float:
-    """The fraction of the rays (CLUSTER_SAMPLE of them, evenly spaced) whose half-lines meet
+    """The fraction of the rays (a sample, _sample) whose half-lines meet
     ``box``, windows aside (an overestimate: toward single rays, the old choice). A packet
     whose rays all miss the box ends at one 16-lane test (the kernels' early exit), where
-    single rays each pay their set-up; non-finite rays count as missing."""
-    n = len(origins)
-    idx = np.linspace(0, n - 1, min(n, CLUSTER_SAMPLE)).astype(np.intp)
-    o = np.asarray(origins[idx], np.float64)
-    d = np.asarray(directions[idx], np.float64)
+    single rays each pay their set-up; non-finite rays and zero directions count as
+    missing."""
+    o, d = _sample(origins), _sample(directions)
     lo, hi = box
+    near, far = np.zeros(o.shape[1]), np.full(o.shape[1], np.inf)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        inv = 1.0 / d
-        a, b = (lo - o) * inv, (hi - o) * inv  # NaN for a ray along a face: fmax/fmin skip it
-        near = np.fmax.reduce(np.fmin(a, b), axis=1)
-        far = np.fmin.reduce(np.fmax(a, b), axis=1)
-        meets = (np.fmax(near, 0.0) <= far) & np.isfinite(o).all(axis=1) & \
-            np.isfinite(d).all(axis=1) & (d != 0).any(axis=1)
+        for k in range(3):  # slab by slab; NaN (0 · inf, a ray in a face's plane) is skipped
+            inv = 1.0 / d[k]
+            a, b = (lo[k] - o[k]) * inv, (hi[k] - o[k]) * inv
+            near = np.fmax(near, np.fmin(a, b))
+            far = np.fmin(far, np.fmax(a, b))
+        meets = (near <= far) & np.isfinite(o).all(axis=0) & np.isfinite(d).all(axis=0) & \
+            (d != 0).any(axis=0)
     return float(meets.mean()) if len(meets) else 1.0
 
 
