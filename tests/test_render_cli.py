@@ -221,9 +221,11 @@ def test_cli_compare_reports_and_gates(tmp_path, capsys):
 
 
 def test_ctrl_c_leaves_no_file_and_no_temporary(tmp_path):
-    """A real SIGINT to a real process in the middle of a long render."""
+    """A real SIGINT to a real process in the middle of a long render (6144 x 6144: on the
+    Zen 5 host a 4096 x 4096 one, process start included, ended 2.6-2.8 s after its start, so
+    the signal at 2.5 s sometimes came too late)."""
     proc = subprocess.Popen([sys.executable, "-m", "pyrt", "render", str(SHOWCASE), "-W",
-                             "4096", "-H", "4096", "-o", "big.png"], cwd=tmp_path,
+                             "6144", "-H", "6144", "-o", "big.png"], cwd=tmp_path,
                             stderr=subprocess.PIPE, text=True)
     time.sleep(2.5)
     proc.send_signal(signal.SIGINT)
