@@ -154,10 +154,14 @@ def _sample(rays: np.ndarray) -> np.ndarray:
 
 
 def clustered_inside(origins: np.ndarray, box: tuple[np.ndarray, np.ndarray]) -> bool:
-    """Whether the origins (a sample, _sample) lie inside ``box`` and
-    within a region of it whose diagonal is at most CLUSTERED of the box's: a sensor or a
-    lidar among the objects, a point inside a closed mesh. Non-finite origins are left out."""
-    o = _sample(origins)
+    """Whether the origins (a sample, _sample) lie inside ``box`` and within a region of it
+    whose diagonal is at most CLUSTERED of the box's: a sensor or a lidar among the objects,
+    a point inside a closed mesh. Non-finite origins are left out."""
+    return _clustered(_sample(origins), box)
+
+
+def _clustered(o: np.ndarray, box: tuple[np.ndarray, np.ndarray]) -> bool:
+    """clustered_inside on sampled (3, m) origins."""
     o = o[:, np.isfinite(o).all(axis=0)]
     if not o.shape[1]:
         return False
@@ -180,10 +184,12 @@ def incoherent(batch: RayBatch, bvh_nodes: int, has_mesh: bool = False,
         return False
     origins = rows(batch.origins, batch.n)
     directions = rows(batch.directions, batch.n)
-    # the cheapest tests first: a batch of misses is judged in ~0.1 ms, where it traces in ~1
-    if box is not None and (box_reach(origins, directions, box) < FEW_REACH or
-                            clustered_inside(origins, box)):
-        return False
+    # the cheapest tests first (one sample for both): a batch of misses is judged in ~0.1 ms,
+    # where it traces in ~1
+    if box is not None:
+        o = _sample(origins)
+        if _reach(o, _sample(directions), box) < FEW_REACH or _clustered(o, box):
+            return False
     return packet_spread(origins, directions) > INCOHERENT
 
 
@@ -194,7 +200,11 @@ def box_reach(origins: np.ndarray, directions: np.ndarray,
     whose rays all miss the box ends at one 16-lane test (the kernels' early exit), where
     single rays each pay their set-up; non-finite rays and zero directions count as
     missing."""
-    o, d = _sample(origins), _sample(directions)
+    return _reach(_sample(origins), _sample(directions), box)
+
+
+def _reach(o: np.ndarray, d: np.ndarray, box: tuple[np.ndarray, np.ndarray]) -> float:
+    """box_reach on sampled (3, m) origins and directions."""
     lo, hi = box
     near, far = np.zeros(o.shape[1]), np.full(o.shape[1], np.inf)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
