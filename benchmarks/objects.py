@@ -1,7 +1,9 @@
 """``python -m benchmarks.objects [--quick]``: many objects, the top-level BVH against the plain
 loop (issue 7): N random spheres (radius 0.05–0.3 in a 20-unit cube), 2^18 random rays through
 the cube, closest hit t and ids, medians of 3. The loop is the same kernels with the top level
-switched off (pack.TOP_LEVEL_MIN), so both run the same per-object code; for the largest
+switched off (pack.TOP_LEVEL_MIN), so both run the same per-object code; the "BVH" column is
+pyrt's default, which up to coherence.LOOP_TRY_OBJECTS objects takes the loop instead where
+its probes find it faster; for the largest
 scenes it traces a subset of the rays (at most ~1.2e9 ray-object tests a size, a few tenths of
 a second). ``--plot PATH.svg`` draws both rates against the number of objects (log-log, needs
 matplotlib from the bench extra; skipped with a note without it)."""

@@ -44,6 +44,13 @@ CLUSTERED = 0.25
 # spheres' cube (0.307) 0.83-0.88x.
 FEW_REACH = 0.15
 CLUSTER_SAMPLE = 1024  # rays sampled to judge these (clustered_inside, box_reach)
+# A scattered batch in a scene of at most this many objects with a top level (pack.TOP_LEVEL_MIN
+# or more) times the plain loop over the objects, in packets, against the walk (queries._Launch.
+# trace) and keeps the faster: 2^17 random rays among N random spheres (closest hit t and ids,
+# Zen 5 host, session 29), the top level's speed over the loop's: N = 300 0.53-0.54x (packets),
+# 1,000 0.78-0.87x (packets), 2,000 0.93-1.04x, 3,162 1.15-1.20x, 5,000 1.9-2.1x (single
+# rays); a camera's rays, which stay in packets, 3.4x at 316 and 11x at 3,162 (never timed)
+LOOP_TRY_OBJECTS = 2048
 PROBE_RAYS = 8192      # traced unsorted first, to time the walk (queries._Launch.trace)
 PROBES = 2             # probes of PROBE_RAYS each, the fastest judged: at 10^5 random spheres
                        # (Zen 5 host, session 28) single probes ranged over 1.1-2.2e-6 s a ray,
@@ -180,7 +187,16 @@ def incoherent(batch: RayBatch, bvh_nodes: int, has_mesh: bool = False,
     (in the batch's frame; clustered_inside) stay in packets: the rays of a packet then walk
     much the same nodes near their common start; so do batches of which few rays meet the
     box at all (box_reach)."""
-    if batch.n < MIN_RAYS or bvh_nodes < (MIN_MESH_NODES if has_mesh else MIN_NODES):
+    if bvh_nodes < (MIN_MESH_NODES if has_mesh else MIN_NODES):
+        return False
+    return scattered(batch, box)
+
+
+def scattered(batch: RayBatch, box: tuple[np.ndarray, np.ndarray] | None = None) -> bool:
+    """``incoherent`` but for the size of the scene's BVH: a large batch whose packets'
+    rays scatter (packet_spread), unless their origins cluster inside ``box`` or few of them
+    meet it."""
+    if batch.n < MIN_RAYS:
         return False
     origins = rows(batch.origins, batch.n)
     directions = rows(batch.directions, batch.n)

@@ -82,6 +82,20 @@ def _box_in_batch_frame(scene, packed: PackedScene, batch: RayBatch):
     return box[0] - bounds.shift, box[1] - bounds.shift
 
 
+def _loop_arguments(packed: PackedScene, cd: ComputeDevice, scene_args: list) -> list:
+    """``scene_args`` with a ``top`` that holds no top level (the kernels then loop over the
+    objects in id order, with the same answers: tests/test_bvh.py); once per packed scene and
+    context."""
+    key = (cd.context, "loop_top")
+    made = packed.device_args.get(key)
+    if made is None:
+        top = np.array([-1, 0], np.int32)
+        # the array kept with its buffer (it wraps it)
+        made = packed.device_args.setdefault(
+            key, (top, [*scene_args[:-1], buffers.input_buffer(cd, top)]))
+    return made[1]
+
+
 def _remembered(packed: PackedScene, name: str, compute):
     """A fact of a packed scene, computed on its first query (a packed scene never changes;
     numpy's small-array calls cost ~10 µs each, which small batches feel)."""
@@ -179,11 +193,19 @@ class _Launch:
         self.programs = {}
         self.precision = precision
         self.use_tiles(_tile_width(self.batch.shape, self.lanes, packed))
-        self.may_reorder = (reorder and self.lanes > 1 and not self.tile_w and _has_bvh(packed)
-                            and coherence.incoherent(self.batch, len(packed.bvh),
-                                                     _has_mesh(packed),
-                                                     _box_in_batch_frame(scene, packed,
-                                                                         self.batch)))
+        self.packet_lanes = self.lanes
+        self.may_reorder = False
+        self.loop_args = None  # the plain loop's scene arguments, where trace times it
+        if reorder and self.lanes > 1 and not self.tile_w and _has_bvh(packed):
+            has_mesh = _has_mesh(packed)
+            big = len(packed.bvh) >= (coherence.MIN_MESH_NODES if has_mesh
+                                      else coherence.MIN_NODES)
+            few = int(packed.top[0]) >= 0 and len(scene) <= coherence.LOOP_TRY_OBJECTS
+            if (big or few) and coherence.scattered(self.batch, _box_in_batch_frame(
+                    scene, packed, self.batch)):
+                self.may_reorder = big
+                if few:
+                    self.loop_args = _loop_arguments(packed, self.cd, self.scene_args)
         if self.may_reorder:
             # single rays: a packet of scattered rays walks the union of their paths, testing
             # every box and face on them in all its lanes for the one ray that needs it.
@@ -198,25 +220,41 @@ class _Launch:
         cost more than coherence.SLOW_RAY_SECONDS a ray is the rest sorted (a fast walk, such
         as random directions from one origin into a dense scene, would lose more to the sort
         than it gains; one probe alone, a spike of the host's, sorted 10^5 random spheres'
-        rays in some calls, at 0.65x the speed)."""
+        rays in some calls, at 0.65x the speed). Where the plain loop over the objects may
+        beat the top level (``loop_args``: a scattered batch, few objects), as many probes
+        more time the loop, in packets, and the faster goes on, unsorted if the loop."""
         start = 0
-        if self.may_reorder:
-            self.program(self.lanes, surface)  # a cold build must not count as a slow walk
-            probe = min(self.n, coherence.PROBE_RAYS, self.chunk)
-            fastest = math.inf
-            for _ in range(coherence.PROBES):
-                if start >= self.n:
-                    break
-                stop = min(self.n, start + probe)
-                t0 = time.perf_counter()
-                launch(start, stop)
-                fastest = min(fastest, (time.perf_counter() - t0) / (stop - start))
-                start = stop
+        if self.may_reorder or self.loop_args is not None:
+            walk, start = self._probe(launch, surface, start)
+            if self.loop_args is not None and start < self.n:
+                kept = self.lanes, self.scene_args
+                self.lanes, self.scene_args = self.packet_lanes, self.loop_args
+                loop, start = self._probe(launch, surface, start)
+                if loop < walk:
+                    self.may_reorder = False
+                else:
+                    self.lanes, self.scene_args = kept
             # (a batch no longer than the probes has no rest to sort)
-            if start < self.n and fastest > coherence.SLOW_RAY_SECONDS:
+            if self.may_reorder and start < self.n and walk > coherence.SLOW_RAY_SECONDS:
                 self.reorder_from(start)
         for s, e in self.chunks(start):
             launch(s, e)
+
+    def _probe(self, launch, surface: bool, start: int) -> tuple[float, int]:
+        """coherence.PROBES launches of coherence.PROBE_RAYS rays from ``start`` on (fewer
+        where the batch ends): the fastest one's seconds a ray, and where the next starts."""
+        self.program(self.lanes, surface)  # a cold build must not count as a slow walk
+        probe = min(self.n, coherence.PROBE_RAYS, self.chunk)
+        fastest = math.inf
+        for _ in range(coherence.PROBES):
+            if start >= self.n:
+                break
+            stop = min(self.n, start + probe)
+            t0 = time.perf_counter()
+            launch(start, stop)
+            fastest = min(fastest, (time.perf_counter() - t0) / (stop - start))
+            start = stop
+        return fastest, start
 
     def reorder_from(self, first: int) -> None:
         """Sort rays first .. n − 1 (coherence.sort_order); those before stay in place."""

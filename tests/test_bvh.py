@@ -384,9 +384,10 @@ def many_objects(rng, n=120):
 
 
 def test_top_level_bvh_gives_the_same_hits_as_the_loop(dtype, rng, monkeypatch):
-    from pyrt import pack
+    from pyrt import coherence, pack
 
     monkeypatch.setattr(pack, "TOP_LEVEL_MIN", 16)
+    monkeypatch.setattr(coherence, "LOOP_TRY_OBJECTS", 0)  # the walk, never the loop, here
     scene = many_objects(rng)
     packed = pack.pack(scene.objects, np.dtype(dtype), np.dtype(np.float64))
     assert packed.top[0] >= 0 and packed.top[1] == 2  # a top level; the two planes apart
@@ -783,6 +784,104 @@ def test_a_slow_batch_no_longer_than_the_probe_is_traced_whole(rng, monkeypatch)
     for key in fast:
         np.testing.assert_array_equal(slow[key], fast[key], err_msg=key)
     assert fast.hit.mean() > 0.05
+
+
+def test_few_objects_time_the_loop_against_the_walk(rng, monkeypatch):
+    """A scattered batch in a scene of few objects with a top level probes the walk, then the
+    plain loop in packets, on the rays as they come, and traces the rest with the faster (here
+    whichever a sleep does not slow); a camera's rays, and scenes of more objects, never try
+    the loop."""
+    import time
+
+    from pyrt import coherence, pack, queries
+
+    monkeypatch.setattr(pack, "TOP_LEVEL_MIN", 16)
+    monkeypatch.setattr(coherence, "PROBE_RAYS", 1000)
+    scene = many_objects(rng)
+    n = 6000
+    o, d = rng.normal(size=(n, 3)) * 30, rng.normal(size=(n, 3))
+
+    def traced(slow_loop):
+        job = queries._Launch(scene, None, o, d, 0.0, np.inf, None, None, None, reorder=True)
+        assert job.loop_args is not None
+        assert job.may_reorder
+        assert job.lanes == 1
+        launched = []
+
+        def launch(s, e):
+            on_loop = job.scene_args is job.loop_args
+            launched.append((s, e, on_loop, job.lanes))
+            if on_loop == slow_loop:
+                time.sleep(0.02)
+        job.trace(launch)
+        probes = 2 * coherence.PROBES
+        assert [x[:2] for x in launched[:probes]] == [(1000 * i, 1000 * (i + 1))
+                                                       for i in range(probes)]
+        on_loop = [x[2] for x in launched[:probes]]
+        assert on_loop == [False] * (probes // 2) + [True] * (probes // 2)  # the walk's first
+        assert launched[probes][0] == 1000 * probes
+        assert launched[-1][1] == n
+        return job, launched[probes:]
+
+    job, rest = traced(slow_loop=False)  # the walk slow: the loop, in packets, unsorted
+    assert job.order is None
+    assert all(on and lanes == job.packet_lanes for _, _, on, lanes in rest)
+    assert job.packet_lanes > 1
+    job, rest = traced(slow_loop=True)  # the loop slow: the walk, single rays, as before
+    assert all(not on and lanes == 1 for _, _, on, lanes in rest)
+    ii, jj = np.meshgrid(np.arange(96), np.arange(64))  # a pinhole camera's rays, in order
+    cam = np.stack([(ii - 48) / 96, (jj - 32) / 96, np.ones_like(ii, float)], -1)
+    job = queries._Launch(scene, None, [0, 0, -40], cam.reshape(-1, 3), 0.0, np.inf, None,
+                          None, None, reorder=True)
+    assert job.loop_args is None
+    monkeypatch.setattr(coherence, "LOOP_TRY_OBJECTS", len(scene) - 1)
+    job = queries._Launch(scene, None, o, d, 0.0, np.inf, None, None, None, reorder=True)
+    assert job.loop_args is None
+    assert job.may_reorder
+
+
+def test_the_loop_when_faster_gives_the_walks_answers(dtype, rng, monkeypatch):
+    """Whichever of the loop and the top-level walk a batch is traced with, every query's
+    answers are the same bit for bit: here the probes are made to favour the loop."""
+    from pyrt import coherence, pack, queries
+
+    monkeypatch.setattr(pack, "TOP_LEVEL_MIN", 16)
+    monkeypatch.setattr(coherence, "PROBE_RAYS", 1000)
+    scene = many_objects(rng)
+    n = 9000
+    o, d = rng.normal(size=(n, 3)) * 30, rng.normal(size=(n, 3))
+    tmax = rng.uniform(10, 80, n)
+
+    def queried():
+        return (scene.cast_rays(origins=o, directions=d, tmax=tmax, dtype=dtype),
+                scene.test_occlusions(origins=o, directions=d, tmax=tmax, dtype=dtype),
+                scene.count_intersections(origins=o, directions=d, tmax=tmax, dtype=dtype))
+
+    monkeypatch.setattr(coherence, "LOOP_TRY_OBJECTS", 0)
+    walk = queried()
+    monkeypatch.setattr(coherence, "LOOP_TRY_OBJECTS", 2048)
+    probe, kept = queries._Launch._probe, []
+
+    def loop_looks_faster(self, launch, surface, start):
+        _, start = probe(self, launch, surface, start)
+        return (0.0 if self.scene_args is self.loop_args else 1.0), start
+
+    def trace(self, launch, surface=True):
+        real_trace(self, launch, surface)
+        kept.append(self.scene_args is self.loop_args)
+
+    real_trace = queries._Launch.trace
+    monkeypatch.setattr(queries._Launch, "_probe", loop_looks_faster)
+    monkeypatch.setattr(queries._Launch, "trace", trace)
+    loop = queried()
+    assert kept == [True, True, True]
+    for key in ("t_hit", "geometry_ids", "primitive_ids", "primitive_uvs", "primitive_normals",
+                "front_face"):
+        np.testing.assert_array_equal(loop[0][key], walk[0][key], err_msg=key)
+    np.testing.assert_array_equal(loop[1], walk[1])
+    np.testing.assert_array_equal(loop[2], walk[2])
+    assert walk[0].hit.mean() > 0.2
+    assert walk[2].max() >= 2
 
 
 def test_kernel_boxes_equal_the_hosts_reductions(monkeypatch, rng):
