@@ -149,18 +149,26 @@ def _failing_first(monkeypatch, listed):
     return probed
 
 
+def _fake_cpu(name):
+    """A stand-in for a PoCL CPU device, for the choice among devices (a host may have one)."""
+    from types import SimpleNamespace
+    platform = SimpleNamespace(name=devmod.POCL_PLATFORM_NAME, version="OpenCL 3.0 fake")
+    return SimpleNamespace(type=cl.device_type.CPU, platform=platform, name=name)
+
+
 def test_a_device_whose_compiler_fails_is_skipped(monkeypatch):
-    listed = devmod.all_devices()
+    # two distinct devices, whatever this host has (the AVX2 host has one: PoCL's own)
+    listed = [(0, 0, _fake_cpu("cpu a")), (0, 1, _fake_cpu("cpu b"))]
     devs = [dev for _, _, dev in listed]
     probed = _failing_first(monkeypatch, devs)
-    chosen = devmod._choose_default([listed[0], *listed])  # the same device twice at least
-    assert chosen != devs[0] and chosen in devs
-    assert probed[0] == devs[0] and probed[-1] == chosen
+    chosen = devmod._choose_default(listed)
+    assert chosen is devs[1]
+    assert probed == devs
     # the strings choose among their matches the same way
-    cpus = [dev for dev in devs if dev.type & cl.device_type.CPU]
-    if len(cpus) > 1:
-        probed = _failing_first(monkeypatch, cpus)
-        assert devmod._pick_from_string("cpu", "device") != cpus[0] or len(set(cpus)) == 1
+    monkeypatch.setattr(devmod, "all_devices", lambda: listed)
+    probed = _failing_first(monkeypatch, devs)
+    assert devmod._pick_from_string("cpu", "device") is devs[1]
+    assert probed == devs
 
 
 def test_no_compiling_device_is_a_clear_error(monkeypatch):
