@@ -25,9 +25,28 @@
 #define pyrt_fma1(a, b, c) __builtin_fmaf(a, b, c)
 #endif
 
+/* One ray a work-item on a CPU (the single-ray walks of scattered rays): the same clang
+ * builtins, inlined, in place of OpenCL's sqrt and fma, which PoCL calls out of line there too
+ * (random rays at an icosphere of 82k faces, AVX2 host: +2-6 % in three alternations; at 1.3M
+ * faces within the noise). GPU compilers (no x86-64 or AArch64 target) keep the built-ins. */
+#if PYRT_LANES == 1 && defined(__clang__) && (defined(__x86_64__) || defined(__aarch64__))
+#define PYRT_INLINE_SCALAR 1
+#else
+#define PYRT_INLINE_SCALAR 0
+#endif
+#if PYRT_REAL_DOUBLE || PYRT_HAS_FP64
+#define pyrt_sqrt1_w(x) __builtin_sqrt(x)
+#define pyrt_fma1_w(a, b, c) __builtin_fma(a, b, c)
+#else
+#define pyrt_sqrt1_w(x) __builtin_sqrtf(x)
+#define pyrt_fma1_w(a, b, c) __builtin_fmaf(a, b, c)
+#endif
+
 PYRT_FN realv pyrt_sqrt(realv x)
 {
-#if PYRT_LANES == 1
+#if PYRT_LANES == 1 && PYRT_INLINE_SCALAR
+    return pyrt_sqrt1(x);
+#elif PYRT_LANES == 1
     return sqrt(x);
 #else
     realv r;
@@ -156,11 +175,13 @@ PYRT_FN wvec3 w3_of(vec3 v) { return w3(pyrt_widen(v.x), pyrt_widen(v.y), pyrt_w
 PYRT_FN vec3 v3_of(wvec3 v) { return v3(pyrt_narrow(v.x), pyrt_narrow(v.y), pyrt_narrow(v.z)); }
 PYRT_FN widev pyrt_sqrt_w(widev x)
 {
-#if PYRT_LANES == 1
+#if PYRT_LANES == 1 && PYRT_INLINE_SCALAR
+    return pyrt_sqrt1_w(x);
+#elif PYRT_LANES == 1
     return sqrt(x);
 #else
     widev r;
-    PYRT_FOR_LANES(l) r[l] = __builtin_sqrt(x[l]);
+    PYRT_FOR_LANES(l) r[l] = pyrt_sqrt1_w(x[l]);
     return r;
 #endif
 }
@@ -186,7 +207,9 @@ PYRT_FN wvec3 w3_gather(__global const wide *base, idxv index)
 /* a·b + c with one rounding, in real (lane by lane, see above). */
 PYRT_FN realv pyrt_fma(realv a, realv b, realv c)
 {
-#if PYRT_LANES == 1
+#if PYRT_LANES == 1 && PYRT_INLINE_SCALAR
+    return pyrt_fma1(a, b, c);
+#elif PYRT_LANES == 1
     return fma(a, b, c);
 #else
     realv r;
@@ -198,11 +221,13 @@ PYRT_FN realv pyrt_fma(realv a, realv b, realv c)
 /* The same in wide. */
 PYRT_FN widev pyrt_fma_w(widev a, widev b, widev c)
 {
-#if PYRT_LANES == 1
+#if PYRT_LANES == 1 && PYRT_INLINE_SCALAR
+    return pyrt_fma1_w(a, b, c);
+#elif PYRT_LANES == 1
     return fma(a, b, c);
 #else
     widev r;
-    PYRT_FOR_LANES(l) r[l] = __builtin_fma(a[l], b[l], c[l]);
+    PYRT_FOR_LANES(l) r[l] = pyrt_fma1_w(a[l], b[l], c[l]);
     return r;
 #endif
 }
