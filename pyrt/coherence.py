@@ -51,6 +51,38 @@ CLUSTER_SAMPLE = 1024  # rays sampled to judge these (clustered_inside, box_reac
 # 1,000 0.78-0.87x (packets), 2,000 0.93-1.04x, 3,162 1.15-1.20x, 5,000 1.9-2.1x (single
 # rays); a camera's rays, which stay in packets, 3.4x at 316 and 11x at 3,162 (never timed)
 LOOP_TRY_OBJECTS = 2048
+# Which of the two is faster is remembered per packed scene and query (queries._Launch.trace):
+# the fastest probe of each in the last LOOP_MEMO_CALLS calls that timed both; once there are
+# that many, calls take the faster without probes, and every LOOP_MEMO_RECHECK-th call times
+# both again (the host's speed drifts). The probes are small launches, slower a ray than a
+# whole batch and noisy: on the AVX2 host (session 31), random rays among 300 and 1,000 spheres
+# (2^18 rays) ran 0.90-0.93x and 0.94-0.98x as fast with both timed on every call as with the
+# walk alone, the loop being 1.1x and 0.7x the walk's speed there.
+LOOP_MEMO_CALLS = 2
+LOOP_MEMO_RECHECK = 16
+
+
+def new_memo() -> dict:
+    """An empty memory of the walk's and the loop's probes for settled_choice."""
+    return {"walk": [], "loop": [], "untimed": 0}
+
+
+def remember_probes(memo: dict, walk: float, loop: float) -> None:
+    """Record one call's fastest probes (seconds a ray) of the walk and the loop."""
+    for name, value in (("walk", walk), ("loop", loop)):
+        memo[name] = (memo[name] + [value])[-LOOP_MEMO_CALLS:]
+    memo["untimed"] = 0
+
+
+def settled_choice(memo: dict) -> str | None:
+    """"walk" or "loop", the faster in `memo`'s recent probes, for a call that need not time
+    them (counted as such); None where this call should time both."""
+    if len(memo["walk"]) < LOOP_MEMO_CALLS or memo["untimed"] + 1 >= LOOP_MEMO_RECHECK:
+        return None
+    memo["untimed"] += 1
+    return "loop" if min(memo["loop"]) < min(memo["walk"]) else "walk"
+
+
 PROBE_RAYS = 8192      # traced unsorted first, to time the walk (queries._Launch.trace)
 PROBES = 2             # probes of PROBE_RAYS each, the fastest judged: at 10^5 random spheres
                        # (Zen 5 host, session 28) single probes ranged over 1.1-2.2e-6 s a ray,

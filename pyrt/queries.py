@@ -206,6 +206,7 @@ class _Launch:
                 self.may_reorder = big
                 if few:
                     self.loop_args = _loop_arguments(packed, self.cd, self.scene_args)
+        self._may_sort = self.may_reorder
         if self.may_reorder:
             # single rays: a packet of scattered rays walks the union of their paths, testing
             # every box and face on them in all its lanes for the one ray that needs it.
@@ -214,7 +215,7 @@ class _Launch:
             # 1.07x, 10^4 spheres 1.30x, 10^5 spheres 1.28x
             self.lanes = 1
 
-    def trace(self, launch, surface: bool = True) -> None:
+    def trace(self, launch, surface: bool = True, query: str = "closest") -> None:
         """``launch(start, stop)`` over every chunk. A batch that may be reordered first
         traces coherence.PROBES probes of its first rays as they come; only when each of them
         cost more than coherence.SLOW_RAY_SECONDS a ray is the rest sorted (a fast walk, such
@@ -222,23 +223,50 @@ class _Launch:
         than it gains; one probe alone, a spike of the host's, sorted 10^5 random spheres'
         rays in some calls, at 0.65x the speed). Where the plain loop over the objects may
         beat the top level (``loop_args``: a scattered batch, few objects), as many probes
-        more time the loop, in packets, and the faster goes on, unsorted if the loop."""
+        more time the loop, in packets, and the faster goes on, unsorted if the loop; once
+        earlier calls of the same ``query`` on this packed scene have timed both often enough
+        (coherence.settled_choice), the faster of their probes goes on untimed (the walk
+        still probed where its sort depends on it)."""
         start = 0
-        if self.may_reorder or self.loop_args is not None:
+        if self.loop_args is not None:
+            start = self._walk_or_loop(launch, surface, query)
+        elif self.may_reorder:
             walk, start = self._probe(launch, surface, start)
-            if self.loop_args is not None and start < self.n:
-                kept = self.lanes, self.scene_args
-                self.lanes, self.scene_args = self.packet_lanes, self.loop_args
-                loop, start = self._probe(launch, surface, start)
-                if loop < walk:
-                    self.may_reorder = False
-                else:
-                    self.lanes, self.scene_args = kept
-            # (a batch no longer than the probes has no rest to sort)
-            if self.may_reorder and start < self.n and walk > coherence.SLOW_RAY_SECONDS:
-                self.reorder_from(start)
+            self._sort_if_slow(walk, start)
         for s, e in self.chunks(start):
             launch(s, e)
+
+    def _use_loop(self) -> None:
+        """Trace the rest with the plain loop over the objects, in packets, unsorted."""
+        self.lanes, self.scene_args = self.packet_lanes, self.loop_args
+        self.may_reorder = False
+
+    def _sort_if_slow(self, walk: float, start: int) -> None:
+        # (a batch no longer than the probes has no rest to sort)
+        if self.may_reorder and start < self.n and walk > coherence.SLOW_RAY_SECONDS:
+            self.reorder_from(start)
+
+    def _walk_or_loop(self, launch, surface: bool, query: str) -> int:
+        """The walk or the loop for the rest of a scattered batch among few objects (see
+        :meth:`trace`); returns where the rest starts."""
+        key = ("walk_or_loop", self.cd.context, query, surface)
+        memo = self.packed.facts.setdefault(key, coherence.new_memo())
+        choice = coherence.settled_choice(memo)
+        if choice == "loop":
+            self._use_loop()
+            return 0
+        walk, start = (self._probe(launch, surface, 0) if choice == "walk" and self.may_reorder
+                       or choice is None else (math.inf, 0))
+        if choice is None and start < self.n:
+            kept = self.lanes, self.scene_args
+            self._use_loop()
+            loop, start = self._probe(launch, surface, start)
+            coherence.remember_probes(memo, walk, loop)
+            if loop >= walk:
+                self.lanes, self.scene_args = kept
+                self.may_reorder = self._may_sort
+        self._sort_if_slow(walk, start)
+        return start
 
     def _probe(self, launch, surface: bool, start: int) -> tuple[float, int]:
         """coherence.PROBES launches of coherence.PROBE_RAYS rays from ``start`` on (fewer
@@ -382,7 +410,7 @@ def test_occlusions(scene, rays, origins, directions, tmin, tmax, dtype, device,
                   reorder=True, active=active)
     out = np.zeros(job.n, np.uint8)
     if job.n:
-        job.trace(lambda s, e: job.run("scene_any_hit", s, e, [out[s:e]]))
+        job.trace(lambda s, e: job.run("scene_any_hit", s, e, [out[s:e]]), query="any")
         job.restore([out])
     return out.view(bool).reshape(job.batch.shape)
 
@@ -397,7 +425,7 @@ def count_intersections(scene, rays, origins, directions, tmin, tmax, dtype, dev
 def _counts(job: _Launch) -> np.ndarray:
     out = np.zeros(job.n, np.int32)
     if job.n:
-        job.trace(lambda s, e: job.run("scene_count", s, e, [out[s:e]]))
+        job.trace(lambda s, e: job.run("scene_count", s, e, [out[s:e]]), query="count")
         job.restore([out])
     return out
 

@@ -866,8 +866,8 @@ def test_the_loop_when_faster_gives_the_walks_answers(dtype, rng, monkeypatch):
         _, start = probe(self, launch, surface, start)
         return (0.0 if self.scene_args is self.loop_args else 1.0), start
 
-    def trace(self, launch, surface=True):
-        real_trace(self, launch, surface)
+    def trace(self, launch, surface=True, query="closest"):
+        real_trace(self, launch, surface, query)
         kept.append(self.scene_args is self.loop_args)
 
     real_trace = queries._Launch.trace
@@ -882,6 +882,58 @@ def test_the_loop_when_faster_gives_the_walks_answers(dtype, rng, monkeypatch):
     np.testing.assert_array_equal(loop[2], walk[2])
     assert walk[0].hit.mean() > 0.2
     assert walk[2].max() >= 2
+
+
+def test_settled_walk_or_loop_is_remembered_per_query(rng, monkeypatch):
+    """After coherence.LOOP_MEMO_CALLS calls that timed both, a query takes the faster of the
+    walk and the loop in their recent probes without timing them, and times both again on
+    every LOOP_MEMO_RECHECK-th call; each query (closest, any hit, count) keeps its own memory;
+    a changed scene starts over. Timings here are made with sleeps in the launches."""
+    import time
+
+    from pyrt import coherence, pack, queries
+
+    monkeypatch.setattr(pack, "TOP_LEVEL_MIN", 16)
+    monkeypatch.setattr(coherence, "PROBE_RAYS", 1000)
+    monkeypatch.setattr(coherence, "LOOP_MEMO_RECHECK", 5)
+    scene = many_objects(rng)
+    n = 6000
+    o, d = rng.normal(size=(n, 3)) * 30, rng.normal(size=(n, 3))
+
+    def traced(slow_loop, query="closest"):
+        """(rays probed, the set of "on the loop" over the launches after the probes)"""
+        job = queries._Launch(scene, None, o, d, 0.0, np.inf, None, None, None, reorder=True)
+        assert job.loop_args is not None
+        launched = []
+
+        def launch(s, e):
+            on_loop = job.scene_args is job.loop_args
+            launched.append((s, e, on_loop))
+            if on_loop == slow_loop:
+                time.sleep(0.02 * (e - s) / 1000)
+        job.trace(launch, query=query)
+        assert launched[0][0] == 0 and launched[-1][1] == n
+        assert all(a[1] == b[0] for a, b in zip(launched, launched[1:]))
+        probes = sum(e - s == 1000 for s, e, _ in launched[:2 * coherence.PROBES])
+        return probes * 1000, {on for _, _, on in launched[probes:]}
+
+    both = 2 * coherence.PROBES * 1000
+    # the walk slow: both timed twice, then the loop straight away ...
+    assert traced(slow_loop=False) == (both, {True})
+    assert traced(slow_loop=False) == (both, {True})
+    assert traced(slow_loop=False) == (0, {True})
+    # ... even where the walk has become the faster, until the recheck
+    for _ in range(coherence.LOOP_MEMO_RECHECK - 2):
+        assert traced(slow_loop=True) == (0, {True})
+    assert traced(slow_loop=True) == (both, {False})  # the recheck, by its own probes
+    # another query times both afresh; settled for the walk, it skips the loop's probes and,
+    # the walk being single rays here (a reordering batch), times the walk alone for its sort
+    assert traced(slow_loop=True, query="any") == (both, {False})
+    assert traced(slow_loop=True, query="any") == (both, {False})
+    assert traced(slow_loop=True, query="any") == (coherence.PROBES * 1000, {False})
+    # a new scene version forgets
+    scene.add_sphere([0, 0, 0], 1.0)
+    assert traced(slow_loop=False) == (both, {True})
 
 
 def test_kernel_boxes_equal_the_hosts_reductions(monkeypatch, rng):
