@@ -117,6 +117,9 @@ def main(argv=None) -> None:
     print(f"{'objects':>9} {'BVH Mrays/s':>12} {'loop Mrays/s':>13} {'speed-up':>9}  "
           f"{'pack s':>7}")
     rows = []
+    # an untimed pass of the first size: the first timings of a process ran up to 1.6x slow on
+    # the AVX2 host (100 spheres: 13.4 Mrays/s against 21.3 for the same loop timed next)
+    measure(sizes(args.quick)[0], o, d)
     for n in sizes(args.quick):
         with_bvh, loop, t_pack = measure(n, o, d)
         rows.append((n, with_bvh, loop, t_pack))
