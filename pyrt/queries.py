@@ -255,8 +255,8 @@ class _Launch:
         if choice == "loop":
             self._use_loop()
             return 0
-        walk, start = (self._probe(launch, surface, 0) if choice == "walk" and self.may_reorder
-                       or choice is None else (math.inf, 0))
+        timed = choice is None or (choice == "walk" and self.may_reorder)  # (for its sort)
+        walk, start = self._probe(launch, surface, 0) if timed else (math.inf, 0)
         if choice is None and start < self.n:
             kept = self.lanes, self.scene_args
             self._use_loop()

@@ -889,6 +889,7 @@ def test_settled_walk_or_loop_is_remembered_per_query(rng, monkeypatch):
     walk and the loop in their recent probes without timing them, and times both again on
     every LOOP_MEMO_RECHECK-th call; each query (closest, any hit, count) keeps its own memory;
     a changed scene starts over. Timings here are made with sleeps in the launches."""
+    import itertools
     import time
 
     from pyrt import coherence, pack, queries
@@ -913,7 +914,7 @@ def test_settled_walk_or_loop_is_remembered_per_query(rng, monkeypatch):
                 time.sleep(0.02 * (e - s) / 1000)
         job.trace(launch, query=query)
         assert launched[0][0] == 0 and launched[-1][1] == n
-        assert all(a[1] == b[0] for a, b in zip(launched, launched[1:]))
+        assert all(a[1] == b[0] for a, b in itertools.pairwise(launched))
         probes = sum(e - s == 1000 for s, e, _ in launched[:2 * coherence.PROBES])
         return probes * 1000, {on for _, _, on in launched[probes:]}
 
