@@ -16,12 +16,13 @@
  */
 #include "triangle.cl"
 
-/* Squared distance from p to the box b (lo xyz, hi xyz); 0 inside. */
+/* Squared distance from p to the box b (lo xyz, hi xyz); 0 inside. pyrt_max, not fmax, which
+ * PoCL calls out of line (the same value here: a NaN point gives 0 both ways). */
 PYRT_FN real distance_box2(__global const real *b, real px, real py, real pz)
 {
-    real dx = fmax(fmax(b[0] - px, px - b[3]), R(0.0));
-    real dy = fmax(fmax(b[1] - py, py - b[4]), R(0.0));
-    real dz = fmax(fmax(b[2] - pz, pz - b[5]), R(0.0));
+    real dx = pyrt_max(pyrt_max(b[0] - px, px - b[3]), R(0.0));
+    real dy = pyrt_max(pyrt_max(b[1] - py, py - b[4]), R(0.0));
+    real dz = pyrt_max(pyrt_max(b[2] - pz, pz - b[5]), R(0.0));
     return dx * dx + dy * dy + dz * dz;
 }
 
@@ -116,7 +117,7 @@ __kernel void mesh_closest_points(__global const real *points, const int n,
         real radius = (real)fr[27];
         if (radius >= R(0.0)) {
             real cx = qx - (real)fr[24], cy = qy - (real)fr[25], cz = qz - (real)fr[26];
-            real gap = sqrt(cx * cx + cy * cy + cz * cz) - radius;
+            real gap = pyrt_sqrt(cx * cx + cy * cy + cz * cz) - radius;
             if (gap > R(0.0) && gap * gap >= best)
                 continue;
         }
@@ -166,7 +167,7 @@ __kernel void mesh_closest_points(__global const real *points, const int n,
                     real la = s2 * distance_box2(pyrt_node(bvh, a), pl.x, pl.y, pl.z);
                     real lb = s2 * distance_box2(pyrt_node(bvh, b), pl.x, pl.y, pl.z);
                     int near = la <= lb ? a : b, far = la <= lb ? b : a;
-                    real near_lb = fmin(la, lb), far_lb = fmax(la, lb);
+                    real near_lb = la <= lb ? la : lb, far_lb = la <= lb ? lb : la;
                     /* at most one entry a level: pack refuses trees deeper than the stack */
                     if (far_lb < best && sp < PYRT_BVH_STACK) {
                         stack[sp] = far;
