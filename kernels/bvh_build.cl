@@ -28,11 +28,22 @@
 typedef PYRT_CAT(PYRT_REAL_T, 3) real3;
 typedef PYRT_CAT(PYRT_REAL_T, 8) real8;
 
+/* Lane-wise min and max of boxes and centres, which hold no NaN: fmin and fmax, which PoCL
+ * calls out of line, cost the binning loop a call an update. */
+PYRT_FN real3 pyrt_min3(real3 a, real3 b) { return a < b ? a : b; }
+PYRT_FN real3 pyrt_max3(real3 a, real3 b) { return a > b ? a : b; }
+
+/* Item k of `items` (8 reals: box lo, hi, 2 spare), read and written in place: vload8 and
+ * vstore8 are calls too. Aligned to a real only (a buffer on numpy's memory need not be
+ * aligned to a real8: aligned loads of one faulted). */
+typedef real8 __attribute__((aligned(sizeof(real)))) pyrt_real8_unaligned;
+#define PYRT_ITEM(items, k) (*(__global pyrt_real8_unaligned *)((items) + 8 * (size_t)(k)))
+
 /* Half the surface area of box lo, hi with lengths in units of 1 / inv (the node's largest
  * extent: areas of boxes 1e19 across would overflow a float32) */
 PYRT_FN real pyrt_half_area(real3 lo, real3 hi, real inv)
 {
-    real3 e = fmax(hi - lo, (real3)(R(0.0))) * inv;
+    real3 e = pyrt_max3(hi - lo, (real3)(R(0.0))) * inv;
     return e.x * e.y + e.y * e.z + e.z * e.x;
 }
 
@@ -63,10 +74,10 @@ PYRT_FN void pyrt_bin_clear(pyrt_sah_bin_t *b)
 
 PYRT_FN void pyrt_bin_merge(pyrt_sah_bin_t *into, const pyrt_sah_bin_t *b)
 {
-    into->lo = fmin(into->lo, b->lo);
-    into->hi = fmax(into->hi, b->hi);
-    into->c_lo = fmin(into->c_lo, b->c_lo);
-    into->c_hi = fmax(into->c_hi, b->c_hi);
+    into->lo = pyrt_min3(into->lo, b->lo);
+    into->hi = pyrt_max3(into->hi, b->hi);
+    into->c_lo = pyrt_min3(into->c_lo, b->c_lo);
+    into->c_hi = pyrt_max3(into->c_hi, b->c_hi);
     into->n += b->n;
 }
 
@@ -91,10 +102,10 @@ __kernel void bvh_split_level(__global real *items, __global const int *node_sta
         c_lo = (real3)(INFINITY);
         c_hi = (real3)(-INFINITY);
         for (int k = s; k < e; k++) {
-            real8 it = vload8(k, items);
+            real8 it = PYRT_ITEM(items, k);
             real3 c = (it.s012 + it.s345) * R(0.5);
-            c_lo = fmin(c_lo, c);
-            c_hi = fmax(c_hi, c);
+            c_lo = pyrt_min3(c_lo, c);
+            c_hi = pyrt_max3(c_hi, c);
         }
     }
     real3 ext = c_hi - c_lo;
@@ -119,13 +130,13 @@ __kernel void bvh_split_level(__global real *items, __global const int *node_sta
         pyrt_bin_clear(&bins[1][b]);
     }
     for (int k = s; k < e; k++) {
-        real8 it = vload8(k, items);
+        real8 it = PYRT_ITEM(items, k);
         real3 lo = it.s012, hi = it.s345, c = (lo + hi) * R(0.5);
         pyrt_sah_bin_t *b = &bins[k & 1][pyrt_sah_bin(pyrt_axis(c, axis), c0, scale, n_bins)];
-        b->lo = fmin(b->lo, lo);
-        b->hi = fmax(b->hi, hi);
-        b->c_lo = fmin(b->c_lo, c);
-        b->c_hi = fmax(b->c_hi, c);
+        b->lo = pyrt_min3(b->lo, lo);
+        b->hi = pyrt_max3(b->hi, hi);
+        b->c_lo = pyrt_min3(b->c_lo, c);
+        b->c_hi = pyrt_max3(b->c_hi, c);
         b->n++;
     }
     pyrt_sah_bin_t all;
@@ -165,13 +176,13 @@ __kernel void bvh_split_level(__global real *items, __global const int *node_sta
     /* items of bins ≤ best_bin first (Hoare's scheme: each item read once from either end) */
     int i = s, j = e - 1;
     while (i <= j) {
-        real8 it = vload8(i, items);
+        real8 it = PYRT_ITEM(items, i);
         real c = pyrt_axis((it.s012 + it.s345) * R(0.5), axis);
         if (pyrt_sah_bin(c, c0, scale, n_bins) <= best_bin) {
             i++;
         } else {
-            vstore8(vload8(j, items), i, items);
-            vstore8(it, j, items);
+            PYRT_ITEM(items, i) = PYRT_ITEM(items, j);
+            PYRT_ITEM(items, j) = it;
             j--;
         }
     }
