@@ -55,9 +55,10 @@ LOOP_TRY_OBJECTS = 2048
 # the fastest probe of each in the last LOOP_MEMO_CALLS calls that timed both; once there are
 # that many, calls take the faster without probes, and every LOOP_MEMO_RECHECK-th call times
 # both again (the host's speed drifts). The probes are small launches, slower a ray than a
-# whole batch and noisy: on the AVX2 host (session 31), random rays among 300 and 1,000 spheres
-# (2^18 rays) ran 0.90-0.93x and 0.94-0.98x as fast with both timed on every call as with the
-# walk alone, the loop being 1.1x and 0.7x the walk's speed there.
+# whole batch and noisy: on the AVX2 host (session 31), random rays among 300 / 1,000 / 2,000
+# spheres (2^18 rays) ran 0.91-0.94x / 0.80-0.94x / 0.90-0.92x as fast with both timed on
+# every call as with the walk alone (the loop alone 0.94-1.09x / 0.64-0.70x), and 0.96x /
+# 0.96-0.99x / 0.96x with this memory.
 LOOP_MEMO_CALLS = 2
 LOOP_MEMO_RECHECK = 16
 
