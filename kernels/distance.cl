@@ -167,7 +167,7 @@ __kernel void mesh_closest_points(__global const real *points, const int n,
                     real la = s2 * distance_box2(pyrt_node(bvh, a), pl.x, pl.y, pl.z);
                     real lb = s2 * distance_box2(pyrt_node(bvh, b), pl.x, pl.y, pl.z);
                     int near = la <= lb ? a : b, far = la <= lb ? b : a;
-                    real near_lb = la <= lb ? la : lb, far_lb = la <= lb ? lb : la;
+                    real near_lb = pyrt_min(la, lb), far_lb = pyrt_max(la, lb);
                     /* at most one entry a level: pack refuses trees deeper than the stack */
                     if (far_lb < best && sp < PYRT_BVH_STACK) {
                         stack[sp] = far;

@@ -3,7 +3,7 @@
 On PoCL's CPU driver a work-item traces 16 consecutive rays as one packet (kernels/scene.cl):
 in a scene with a BVH the packet visits the union of its rays' paths, so rays in random order
 (random directions, origins scattered over the scene) make that union most of the tree, and
-every node visit waits on memory. Such a batch (`incoherent`) is traced one ray per work-item
+every node visit waits on memory. Such a batch (`scattered`) is traced one ray per work-item
 instead (queries._Launch), and when even that walk is slow (two probes of its first rays, timed),
 the rest in another order, sorted so that neighbours start near each other and point the same
 way; the results are put back in the caller's order. Every ray's result is computed on its own,
@@ -212,23 +212,12 @@ def _clustered(o: np.ndarray, box: tuple[np.ndarray, np.ndarray]) -> bool:
     return bool(np.all(lo >= box_lo) and np.all(hi <= box_hi) and reach <= CLUSTERED * extent)
 
 
-def incoherent(batch: RayBatch, bvh_nodes: int, has_mesh: bool = False,
-               box: tuple[np.ndarray, np.ndarray] | None = None) -> bool:
-    """Whether ``batch`` is large and scattered enough (packet_spread), and the scene's BVH
-    (``bvh_nodes`` nodes, meshes' included) big enough, to be traced in single rays and
-    perhaps sorted. Scattered directions from origins clustered inside the scene's ``box``
-    (in the batch's frame; clustered_inside) stay in packets: the rays of a packet then walk
-    much the same nodes near their common start; so do batches of which few rays meet the
-    box at all (box_reach)."""
-    if bvh_nodes < (MIN_MESH_NODES if has_mesh else MIN_NODES):
-        return False
-    return scattered(batch, box)
-
-
 def scattered(batch: RayBatch, box: tuple[np.ndarray, np.ndarray] | None = None) -> bool:
-    """``incoherent`` but for the size of the scene's BVH: a large batch whose packets'
-    rays scatter (packet_spread), unless their origins cluster inside ``box`` or few of them
-    meet it."""
+    """Whether ``batch`` is large and scattered enough to leave packets (queries._Launch
+    also asks for a BVH big enough, MIN_NODES / MIN_MESH_NODES, or few objects): its
+    packets' rays scatter (packet_spread), unless their origins cluster inside the scene's
+    ``box`` (in the batch's frame; clustered_inside), where the rays of a packet walk much
+    the same nodes near their common start, or few of them meet the box (box_reach)."""
     if batch.n < MIN_RAYS:
         return False
     origins = rows(batch.origins, batch.n)

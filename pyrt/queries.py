@@ -206,7 +206,6 @@ class _Launch:
                 self.may_reorder = big
                 if few:
                     self.loop_args = _loop_arguments(packed, self.cd, self.scene_args)
-        self._may_sort = self.may_reorder
         if self.may_reorder:
             # single rays: a packet of scattered rays walks the union of their paths, testing
             # every box and face on them in all its lanes for the one ray that needs it.
@@ -258,13 +257,12 @@ class _Launch:
         timed = choice is None or (choice == "walk" and self.may_reorder)  # (for its sort)
         walk, start = self._probe(launch, surface, 0) if timed else (math.inf, 0)
         if choice is None and start < self.n:
-            kept = self.lanes, self.scene_args
+            kept = self.lanes, self.scene_args, self.may_reorder
             self._use_loop()
             loop, start = self._probe(launch, surface, start)
             coherence.remember_probes(memo, walk, loop)
             if loop >= walk:
-                self.lanes, self.scene_args = kept
-                self.may_reorder = self._may_sort
+                self.lanes, self.scene_args, self.may_reorder = kept
         self._sort_if_slow(walk, start)
         return start
 

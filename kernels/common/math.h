@@ -44,7 +44,7 @@
 
 PYRT_FN realv pyrt_sqrt(realv x)
 {
-#if PYRT_LANES == 1 && PYRT_INLINE_SCALAR
+#if PYRT_INLINE_SCALAR
     return pyrt_sqrt1(x);
 #elif PYRT_LANES == 1
     return sqrt(x);
@@ -175,7 +175,7 @@ PYRT_FN wvec3 w3_of(vec3 v) { return w3(pyrt_widen(v.x), pyrt_widen(v.y), pyrt_w
 PYRT_FN vec3 v3_of(wvec3 v) { return v3(pyrt_narrow(v.x), pyrt_narrow(v.y), pyrt_narrow(v.z)); }
 PYRT_FN widev pyrt_sqrt_w(widev x)
 {
-#if PYRT_LANES == 1 && PYRT_INLINE_SCALAR
+#if PYRT_INLINE_SCALAR
     return pyrt_sqrt1_w(x);
 #elif PYRT_LANES == 1
     return sqrt(x);
@@ -207,7 +207,7 @@ PYRT_FN wvec3 w3_gather(__global const wide *base, idxv index)
 /* a·b + c with one rounding, in real (lane by lane, see above). */
 PYRT_FN realv pyrt_fma(realv a, realv b, realv c)
 {
-#if PYRT_LANES == 1 && PYRT_INLINE_SCALAR
+#if PYRT_INLINE_SCALAR
     return pyrt_fma1(a, b, c);
 #elif PYRT_LANES == 1
     return fma(a, b, c);
@@ -221,7 +221,7 @@ PYRT_FN realv pyrt_fma(realv a, realv b, realv c)
 /* The same in wide. */
 PYRT_FN widev pyrt_fma_w(widev a, widev b, widev c)
 {
-#if PYRT_LANES == 1 && PYRT_INLINE_SCALAR
+#if PYRT_INLINE_SCALAR
     return pyrt_fma1_w(a, b, c);
 #elif PYRT_LANES == 1
     return fma(a, b, c);
